@@ -1,0 +1,57 @@
+// SPDX-License-Identifier: Apache-2.0
+// Every threshold, region and phrase of the feedback stage (docs/feedback.md).
+#pragma once
+
+#include <array>
+#include <string>
+#include <string_view>
+
+namespace glasses::feedback {
+
+/// A rectangle in fractions of the image: columns [x0 * W, x1 * W), rows [y0 * H, y1 * H), with
+/// the products rounded down, so that regions sharing an edge share no pixel and leave no gap.
+struct Region {
+  double x0 = 0.0;
+  double y0 = 0.0;
+  double x1 = 1.0;
+  double y1 = 1.0;
+};
+
+enum RegionIndex : int { kLeft = 0, kCentre = 1, kRight = 2 };
+
+struct FeedbackConfig {
+  /// Left, centre, right: by default side by side over the lower half of the image.
+  std::array<Region, 3> regions{
+      {{0.0, 0.5, 1.0 / 3.0, 1.0}, {1.0 / 3.0, 0.5, 2.0 / 3.0, 1.0}, {2.0 / 3.0, 0.5, 1.0, 1.0}}};
+  /// A region alarms when hazard pixels / analysed pixels (labels other than kOutside) > this.
+  double alarm_fraction = 0.05;
+  /// Whether kDropOff pixels (stairs down, curb, hole) count as hazard pixels like kObstacle.
+  bool dropoff_is_obstacle = true;
+  /// Persistence: a motor turns on after on_frames consecutive alarm frames and off after
+  /// off_frames consecutive clear frames (1 and 1 = no persistence).
+  int on_frames = 2;
+  int off_frames = 4;
+  /// The centre distance needs at least this many centre hazard pixels with valid depth.
+  int distance_min_pixels = 20;
+
+  // Speech.
+  std::string phrase = "Obstacle, {} metres";     ///< "{}" = the rounded distance
+  std::string phrase_one = "Obstacle, {} metre";  ///< used when the spoken value is exactly 1
+  std::string voice = "en";                       ///< espeak-ng voice name (language)
+  double speech_resolution_m = 1.0;  ///< spoken distance rounded to a multiple of this (half up)
+  double speech_change_m = 1.0;      ///< speak again when the distance moved by at least this
+  /// An alarm that restarts after this long without a centre alarm is a new obstacle: spoken at
+  /// once, whatever the distance.
+  double speech_rearm_ms = 1500.0;  // 100..600000
+
+  /// Empty when usable, else a one-line message naming the bad key and its range.
+  [[nodiscard]] std::string validate() const;
+
+  /// Sets one key from text (keys listed by keys()); returns an empty string or a one-line
+  /// message naming the key. Region values are "x0,y0,x1,y1"; booleans true/false/1/0.
+  std::string set(std::string_view key, std::string_view value);
+  /// All keys understood by set(), for help texts.
+  static const std::array<std::string_view, 15>& keys();
+};
+
+}  // namespace glasses::feedback

@@ -1,0 +1,77 @@
+// SPDX-License-Identifier: Apache-2.0
+// The feedback stage: obstacle map -> three motor states, centre distance and spoken message.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "glasses/feedback/config.hpp"
+#include "glasses/feedback/speech_policy.hpp"
+#include "glasses/ground/obstacle_map.hpp"
+
+namespace glasses::feedback {
+
+/// Hazard pixel counts of one region in one frame.
+struct RegionCounts {
+  int analysed = 0;      ///< pixels with a label other than kOutside
+  int hazard = 0;        ///< kObstacle (+ kDropOff when configured)
+  int with_depth = 0;    ///< hazard pixels whose depth is > 0
+  double depth_sum = 0;  ///< sum of their depth, metres
+  [[nodiscard]] double fraction() const { return analysed > 0 ? double(hazard) / analysed : 0.0; }
+};
+
+/// Counts hazard pixels of the three regions; no allocation.
+/// Throws glasses::Error when the map's labels are not CV_8UC1 or depth_m is neither empty nor
+/// CV_32FC1 of the same size.
+void count_regions(const FeedbackConfig& config, const ground::ObstacleMap& map,
+                   std::array<RegionCounts, 3>& out);
+
+/// On after on_frames consecutive true inputs, off after off_frames consecutive false inputs.
+class Persistence {
+ public:
+  Persistence(int on_frames, int off_frames) : on_frames_(on_frames), off_frames_(off_frames) {}
+  bool update(bool alarm);
+  [[nodiscard]] bool state() const { return state_; }
+  void reset() { state_ = false, run_ = 0; }
+
+ private:
+  int on_frames_;
+  int off_frames_;
+  bool state_ = false;
+  int run_ = 0;  ///< consecutive frames disagreeing with state_
+};
+
+struct Decision {
+  std::array<bool, 3> motors{};             ///< left, centre, right after persistence
+  std::array<bool, 3> raw_alarm{};          ///< this frame's alarm before persistence
+  std::array<double, 3> fraction{};         ///< hazard fraction of each region
+  std::optional<double> center_distance_m;  ///< mean depth of the centre's hazard pixels
+  std::optional<std::string> speech;        ///< message to speak now, if any
+  /// motors as protocol bits: bit0 left, bit1 centre, bit2 right.
+  [[nodiscard]] std::uint8_t motor_bits() const {
+    return static_cast<std::uint8_t>((motors[0] ? 1 : 0) | (motors[1] ? 2 : 0) |
+                                     (motors[2] ? 4 : 0));
+  }
+};
+
+class Feedback {
+ public:
+  /// Throws glasses::Error with validate()'s message when the config is not usable.
+  explicit Feedback(const FeedbackConfig& config);
+
+  /// One frame. No allocation unless a message is produced.
+  Decision update(const ground::ObstacleMap& map, double t_ms);
+  void reset();
+  [[nodiscard]] const FeedbackConfig& config() const { return config_; }
+  [[nodiscard]] const std::array<RegionCounts, 3>& counts() const { return counts_; }
+
+ private:
+  FeedbackConfig config_;
+  std::array<Persistence, 3> persistence_;
+  SpeechPolicy speech_;
+  std::array<RegionCounts, 3> counts_{};
+};
+
+}  // namespace glasses::feedback

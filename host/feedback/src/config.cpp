@@ -1,0 +1,145 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "glasses/feedback/config.hpp"
+
+#include <fmt/format.h>
+
+#include <charconv>
+#include <cmath>
+#include <cstdlib>
+
+namespace glasses::feedback {
+namespace {
+
+constexpr std::array<std::string_view, 3> kRegionKeys = {"region.left", "region.centre",
+                                                         "region.right"};
+
+int count_placeholders(const std::string& s) {
+  int n = 0;
+  for (std::size_t p = s.find("{}"); p != std::string::npos; p = s.find("{}", p + 2)) ++n;
+  return n;
+}
+
+bool parse_double(std::string_view text, double& out) {
+  // std::from_chars for double is not in GCC 12's libstdc++ for all targets; use strtod on a copy.
+  const std::string s(text);
+  char* end = nullptr;
+  out = std::strtod(s.c_str(), &end);
+  return !s.empty() && end == s.c_str() + s.size() && std::isfinite(out);
+}
+
+bool parse_int(std::string_view text, int& out) {
+  const char* end = text.data() + text.size();
+  auto [p, ec] = std::from_chars(text.data(), end, out);
+  return ec == std::errc() && p == end;
+}
+
+}  // namespace
+
+std::string FeedbackConfig::validate() const {
+  for (int i = 0; i < 3; ++i) {
+    const Region& r = regions[static_cast<std::size_t>(i)];
+    const bool ok =
+        r.x0 >= 0.0 && r.y0 >= 0.0 && r.x1 <= 1.0 && r.y1 <= 1.0 && r.x0 < r.x1 && r.y0 < r.y1;
+    if (!ok) {
+      return fmt::format("{} must satisfy 0 <= x0 < x1 <= 1 and 0 <= y0 < y1 <= 1, not {},{},{},{}",
+                         kRegionKeys[static_cast<std::size_t>(i)], r.x0, r.y0, r.x1, r.y1);
+    }
+  }
+  if (!(alarm_fraction >= 0.0 && alarm_fraction < 1.0)) {
+    return fmt::format("alarm_fraction must be in [0, 1), not {}", alarm_fraction);
+  }
+  if (on_frames < 1 || on_frames > 100) {
+    return fmt::format("on_frames must be in 1..100, not {}", on_frames);
+  }
+  if (off_frames < 1 || off_frames > 100) {
+    return fmt::format("off_frames must be in 1..100, not {}", off_frames);
+  }
+  if (distance_min_pixels < 1) {
+    return fmt::format("distance_min_pixels must be >= 1, not {}", distance_min_pixels);
+  }
+  if (count_placeholders(phrase) != 1) {
+    return fmt::format("speech.phrase must contain exactly one {{}}, not \"{}\"", phrase);
+  }
+  if (count_placeholders(phrase_one) != 1) {
+    return fmt::format("speech.phrase_one must contain exactly one {{}}, not \"{}\"", phrase_one);
+  }
+  if (voice.empty()) return "speech.voice must not be empty";
+  if (!(speech_resolution_m >= 0.1 && speech_resolution_m <= 10.0)) {
+    return fmt::format("speech.resolution_m must be in [0.1, 10], not {}", speech_resolution_m);
+  }
+  if (!(speech_change_m > 0.0 && speech_change_m <= 100.0)) {
+    return fmt::format("speech.change_m must be in (0, 100], not {}", speech_change_m);
+  }
+  if (!(speech_rearm_ms >= 100.0 && speech_rearm_ms <= 600000.0)) {
+    return fmt::format("speech.rearm_ms must be in [100, 600000], not {}", speech_rearm_ms);
+  }
+  return {};
+}
+
+const std::array<std::string_view, 15>& FeedbackConfig::keys() {
+  static const std::array<std::string_view, 15> k = {
+      "region.left",         "region.centre",     "region.right",      "alarm_fraction",
+      "dropoff_is_obstacle", "on_frames",         "off_frames",        "distance_min_pixels",
+      "speech.phrase",       "speech.phrase_one", "speech.voice",      "speech.resolution_m",
+      "speech.change_m",     "speech.rearm_ms",   "persistence_frames"};
+  return k;
+}
+
+std::string FeedbackConfig::set(std::string_view key, std::string_view value) {
+  const auto bad = [&](std::string_view what) {
+    return fmt::format("{}: expected {}, not \"{}\"", key, what, value);
+  };
+  for (std::size_t i = 0; i < 3; ++i) {
+    if (key != kRegionKeys[i]) continue;
+    double v[4];
+    std::size_t start = 0;
+    for (int k = 0; k < 4; ++k) {
+      const std::size_t comma = value.find(',', start);
+      const bool last = k == 3;
+      if (last != (comma == std::string_view::npos)) return bad("x0,y0,x1,y1");
+      const std::string_view part =
+          value.substr(start, last ? std::string_view::npos : comma - start);
+      if (!parse_double(part, v[k])) return bad("x0,y0,x1,y1");
+      start = comma + 1;
+    }
+    regions[i] = {v[0], v[1], v[2], v[3]};
+    return {};
+  }
+  double d = 0.0;
+  int n = 0;
+  if (key == "alarm_fraction") {
+    if (!parse_double(value, d)) return bad("a number");
+    alarm_fraction = d;
+  } else if (key == "dropoff_is_obstacle") {
+    if (value == "true" || value == "1") {
+      dropoff_is_obstacle = true;
+    } else if (value == "false" || value == "0") {
+      dropoff_is_obstacle = false;
+    } else {
+      return bad("true or false");
+    }
+  } else if (key == "on_frames" || key == "off_frames" || key == "distance_min_pixels" ||
+             key == "persistence_frames") {
+    if (!parse_int(value, n)) return bad("an integer");
+    if (key == "on_frames") on_frames = n;
+    if (key == "off_frames") off_frames = n;
+    if (key == "distance_min_pixels") distance_min_pixels = n;
+    if (key == "persistence_frames") on_frames = off_frames = n;
+  } else if (key == "speech.phrase") {
+    phrase = value;
+  } else if (key == "speech.phrase_one") {
+    phrase_one = value;
+  } else if (key == "speech.voice") {
+    voice = value;
+  } else if (key == "speech.resolution_m" || key == "speech.change_m" || key == "speech.rearm_ms") {
+    if (!parse_double(value, d)) return bad("a number");
+    if (key == "speech.resolution_m") speech_resolution_m = d;
+    if (key == "speech.change_m") speech_change_m = d;
+    if (key == "speech.rearm_ms") speech_rearm_ms = d;
+  } else {
+    return fmt::format("unknown feedback key \"{}\"", key);
+  }
+  return {};
+}
+
+}  // namespace glasses::feedback

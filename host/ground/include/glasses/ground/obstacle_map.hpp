@@ -1,0 +1,32 @@
+// SPDX-License-Identifier: Apache-2.0
+// The obstacle map: what the ground stage hands to the feedback stage for each disparity frame.
+#pragma once
+
+#include <cstdint>
+#include <opencv2/core.hpp>
+
+namespace glasses::ground {
+
+/// Per-pixel label of the obstacle map.
+enum class Label : std::uint8_t {
+  kOutside = 0,  ///< not in the analysed (lower) region of the image
+  kGround = 1,   ///< on the ground line within the height tolerance
+  kObstacle =
+      2,  ///< higher above the ground than the tolerance, or inside a large invalid near-field area
+  kDropOff = 3,  ///< clearly below the ground (stairs down, curb, hole)
+  kUnknown = 4,  ///< invalid disparity in a small hole: neither ground nor obstacle
+};
+
+struct ObstacleMap {
+  cv::Mat labels;      ///< CV_8UC1, same size as the disparity frame, values of Label
+  cv::Mat depth_m;     ///< CV_32FC1, Z = f * B / d in metres where the disparity is valid in the
+                       ///< analysed region (rows >= region_top), else 0
+  int region_top = 0;  ///< first image row of the analysed lower region
+  /// labels and depth_m are in the roll-compensated frame: the input frame rotated by roll_rad
+  /// about the principal point when `rotated` (pixels from outside the input are kOutside), else
+  /// the input.
+  bool rotated = false;
+  double roll_rad = 0;
+};
+
+}  // namespace glasses::ground

@@ -1,0 +1,270 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "glasses/ground/detector.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "glasses/stereo/error.hpp"
+
+namespace glasses::ground {
+
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+struct Checker {
+  std::optional<ConfigIssue> issue;
+  void range(const char* key, double x, double lo, double hi, bool lo_open, bool hi_open) {
+    if (issue) return;
+    const bool ok =
+        std::isfinite(x) && (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
+    if (!ok) {
+      auto num = [](double y) {
+        std::string s = std::to_string(y);
+        s.erase(s.find_last_not_of('0') + 1);
+        if (!s.empty() && s.back() == '.') s.pop_back();
+        return s;
+      };
+      issue = ConfigIssue{
+          key, std::string(lo_open ? "(" : "[") + num(lo) + ", " + num(hi) + (hi_open ? ")" : "]")};
+    }
+  }
+  void closed(const char* key, double x, double lo, double hi) {
+    range(key, x, lo, hi, false, false);
+  }
+  void ransac(const std::string& prefix, const RansacConfig& r, double max_threshold) {
+    auto k = [&](const char* n) {
+      scratch = prefix + n;
+      return scratch.c_str();
+    };
+    range(k("threshold"), r.threshold, 0, max_threshold, true, false);
+    closed(k("pretest_points"), r.pretest_points, 1, 10);
+    range(k("confidence"), r.confidence, 0.5, 1, false, true);
+    closed(k("max_hypotheses"), r.max_hypotheses, 1, 100000);
+    closed(k("refine_iterations"), r.refine_iterations, 0, 20);
+  }
+  std::string scratch;
+};
+
+}  // namespace
+
+std::optional<ConfigIssue> GroundConfig::validate() const {
+  Checker c;
+  c.range("region_top_fraction", region_top_fraction, 0, 0.95, false, false);
+  c.closed("bin_shift", bin_shift, 0, 3);
+  c.closed("max_disparity_px", max_disparity_px, 2, 4000);
+  c.closed("min_cell_count", min_cell_count, 1, 10000);
+  c.closed("cell_fraction", cell_fraction, 0, 1);
+  c.closed("cell_radius_px", cell_radius_px, 0, 4);
+  c.ransac("ransac.", ransac, 8);
+  c.closed("threshold_rows", threshold_rows, 0, 100);
+  c.closed("min_row_gap", min_row_gap, 0, 100);
+  c.range("slope_min_ratio", slope_min_ratio, 0, 1, true, false);
+  c.closed("slope_max_ratio", slope_max_ratio, 1, 100);
+  c.closed("min_inlier_row_fraction", min_inlier_row_fraction, 0, 1);
+  c.closed("min_inliers", min_inliers, 2, 100000);
+  c.range("min_height_m", min_height_m, 0, 10, true, false);
+  c.range("max_height_m", max_height_m, min_height_m, 100, true, false);
+  c.closed("max_previous_frames", max_previous_frames, 0, 100000);
+  c.closed("roll.threshold_px", roll.threshold_px, 0, 1000);
+  c.range("roll.max_deg", roll.max_deg, 0, 45, true, false);
+  c.range("roll.scan_top_fraction", roll.scan_top_fraction, 0, 0.95, false, false);
+  c.range("roll.mode_top_fraction", roll.mode_top_fraction, 0, 1, false, true);
+  c.range("roll.mode_bottom_fraction", roll.mode_bottom_fraction, roll.mode_top_fraction, 1, true,
+          false);
+  c.closed("roll.mode_areas", roll.mode_areas, 1, 16);
+  c.closed("roll.min_mode_pixels", roll.min_mode_pixels, 0, 1e7);
+  c.closed("roll.band_px", roll.band_px, 0.125, 4);
+  c.closed("roll.band_rows", roll.band_rows, 0, 100);
+  c.closed("roll.min_column_count", roll.min_column_count, 1, 10000);
+  c.closed("roll.max_column_count", roll.max_column_count, 0, 100000);
+  c.closed("roll.min_columns", roll.min_columns, 2, 10000);
+  c.closed("roll.min_dx", roll.min_dx, 0, 1000);
+  c.ransac("roll.ransac.", roll.ransac, 50);
+  c.range("obstacle.obstacle_tolerance_m", obstacle.obstacle_tolerance_m, 0, 0.5 * min_height_m,
+          true, false);
+  c.range("obstacle.dropoff_tolerance_m", obstacle.dropoff_tolerance_m, 0, 10, true, false);
+  c.closed("obstacle.min_margin_px", obstacle.min_margin_px, 0, 16);
+  c.range("obstacle.near_field_m", obstacle.near_field_m, 0, 1000, true, false);
+  c.closed("obstacle.invalid_block_px", obstacle.invalid_block_px, 4, 256);
+  c.range("obstacle.invalid_block_fraction", obstacle.invalid_block_fraction, 0, 1, true, false);
+  return c.issue;
+}
+
+void GroundConfig::check() const {
+  if (auto issue = validate()) {
+    throw Error("ground config: " + issue->key + " must be in " + issue->allowed);
+  }
+}
+
+const char* to_string(LineSource source) {
+  switch (source) {
+    case LineSource::kFit:
+      return "fit";
+    case LineSource::kPrevious:
+      return "previous";
+    case LineSource::kNominal:
+      return "nominal";
+  }
+  return "?";
+}
+
+static int max_word_of(const GroundConfig& c) {
+  return std::clamp(static_cast<int>(std::lround(c.max_disparity_px * 8)) + 1, 2, 0xFFFF);
+}
+
+static const GroundConfig& checked(const CameraGeometry& g, const GroundConfig& c) {
+  g.validate();
+  c.check();
+  return c;
+}
+
+GroundDetector::GroundDetector(const CameraGeometry& geometry, const GroundConfig& config)
+    : geometry_(geometry),
+      config_(checked(geometry, config)),
+      max_word_(max_word_of(config)),
+      region_top_(
+          std::clamp(static_cast<int>(std::lround(config.region_top_fraction * geometry.height)), 0,
+                     geometry.height - 1)),
+      cell_radius_bins_(static_cast<int>(std::lround(config.cell_radius_px * 8)) >>
+                        config.bin_shift),
+      nominal_(nominal_ground_line(geometry)),
+      rng_(config.seed),
+      vdisp_(geometry.height, max_word_, config.bin_shift),
+      roll_(geometry.width, geometry.height, max_word_, geometry.cx, geometry.cy),
+      mapper_(geometry, max_word_) {
+  const std::size_t cap =
+      VDisparity::max_points(geometry.height - region_top_, geometry.width, vdisp_.bins(),
+                             config.min_cell_count, cell_radius_bins_);
+  points_.reserve(cap);
+  estimator_.reserve(cap);
+  row_seen_.assign(geometry.height, 0);
+  roll_config_ = config_.roll;
+  ground_ransac_ = config_.ransac;
+  ground_ransac_.threshold =
+      std::max(ground_ransac_.threshold, config_.threshold_rows * nominal_.a);
+  roll_config_.band_px = std::max(roll_config_.band_px, roll_config_.band_rows * nominal_.a);
+  if (roll_config_.max_column_count == 0 && nominal_.a > 0) {
+    roll_config_.max_column_count =
+        static_cast<int>(std::ceil(1.5 * (2 * roll_config_.band_px / nominal_.a + 1)));
+  }
+  rotated_.create(geometry.height, geometry.width, CV_16UC1);
+  prev_labels_.create(geometry.height, geometry.width, CV_8UC1);
+  work_ = &rotated_;
+}
+
+void GroundDetector::reset() {
+  rng_.seed(config_.seed);
+  have_prev_labels_ = false;
+  prev_roll_ = 0;
+  have_last_ = false;
+  misses_ = 0;
+}
+
+const GroundResult& GroundDetector::process(const cv::Mat& disparity, ObstacleMap& map) {
+  if (disparity.type() != CV_16UC1 || disparity.cols != geometry_.width ||
+      disparity.rows != geometry_.height) {
+    throw Error("ground: disparity frame must be CV_16UC1 of " + std::to_string(geometry_.width) +
+                "x" + std::to_string(geometry_.height));
+  }
+  GroundResult& r = result_;
+  r = GroundResult{};
+
+  // 1. Roll.
+  work_ = &disparity;
+  double applied = 0;
+  if (config_.roll.enabled) {
+    roll_.estimate(disparity, have_prev_labels_ ? prev_labels_ : empty_, prev_roll_, roll_config_,
+                   rng_, roll_result_);
+    r.roll_stats = roll_result_.fit.stats;
+    r.roll_from_previous = roll_result_.mode_from_previous;
+    if (roll_result_.found) {
+      r.roll_found = true;
+      r.roll_deg = roll_result_.roll_rad / kDeg;
+      const double spread =
+          std::abs(std::tan(roll_result_.roll_rad)) * nominal_.a * geometry_.width;
+      if (spread > config_.roll.threshold_px) {
+        rotate_disparity(disparity, rotated_, roll_result_.roll_rad, geometry_.cx, geometry_.cy);
+        work_ = &rotated_;
+        applied = roll_result_.roll_rad;
+        r.rotated = true;
+        if (config_.roll.second_pass) {
+          // Residual roll of the rotated frame (its band is nearly level), then one rotation of
+          // the input by the sum. Previous labels are mapped relative to this frame.
+          roll_.estimate(rotated_, have_prev_labels_ ? prev_labels_ : empty_, prev_roll_ - applied,
+                         roll_config_, rng_, roll_result2_);
+          r.roll_stats.hypotheses += roll_result2_.fit.stats.hypotheses;
+          r.roll_stats.point_evaluations += roll_result2_.fit.stats.point_evaluations;
+          if (roll_result2_.found &&
+              std::abs(roll_result2_.roll_rad) < config_.roll.max_deg * kDeg) {
+            applied += roll_result2_.roll_rad;
+            r.roll_deg = applied / kDeg;
+            rotate_disparity(disparity, rotated_, applied, geometry_.cx, geometry_.cy);
+          }
+        }
+      }
+    }
+  }
+
+  // 2. v-disparity and ground line.
+  const int h = geometry_.height;
+  vdisp_.compute(*work_, region_top_, h);
+  vdisp_.extract(config_.min_cell_count, config_.cell_fraction, cell_radius_bins_,
+                 config_.cell_peaks, points_);
+  r.points = static_cast<int>(points_.size());
+  LineModel model;
+  model.min_dx = config_.min_row_gap;
+  model.slope_min = config_.slope_min_ratio * nominal_.a;
+  model.slope_max = config_.slope_max_ratio * nominal_.a;
+  GroundLine line;
+  if (estimator_.estimate(model, points_, ground_ransac_, rng_, fit_)) {
+    r.ground_stats = fit_.stats;
+    std::fill(row_seen_.begin(), row_seen_.end(), 0);
+    for (int i : estimator_.inliers()) row_seen_[static_cast<int>(points_[i].x)] = 1;
+    for (int v = region_top_; v < h; ++v) r.inlier_rows += row_seen_[v];
+    r.inliers = fit_.inliers;
+    r.inlier_ratio = fit_.inlier_ratio;
+    line = {fit_.params[0], fit_.params[1]};
+    double hh = 0, tilt = 0;
+    r.found = model.plausible(fit_.params) && fit_.inliers >= config_.min_inliers &&
+              r.inlier_rows >= config_.min_inlier_row_fraction * (h - region_top_) &&
+              plane_from_line(line, geometry_, hh, tilt) && hh >= config_.min_height_m &&
+              hh <= config_.max_height_m;
+    if (r.found) r.height_m = hh;
+  }
+
+  // 3. Fallbacks.
+  if (r.found) {
+    r.source = LineSource::kFit;
+    last_ = line;
+    have_last_ = true;
+    misses_ = 0;
+  } else {
+    ++misses_;
+    if (have_last_ && misses_ <= config_.max_previous_frames) {
+      r.source = LineSource::kPrevious;
+      line = last_;
+    } else {
+      r.source = LineSource::kNominal;
+      line = nominal_;
+    }
+    double hh = 0, tilt = 0;
+    r.height_m = plane_from_line(line, geometry_, hh, tilt) ? hh : geometry_.height_m;
+  }
+  r.height_m = std::clamp(r.height_m, config_.min_height_m, config_.max_height_m);
+  r.frames_since_fit = misses_;
+  r.a = line.a;
+  r.b = line.b;
+
+  // 4. Obstacle map.
+  mapper_.build(*work_, region_top_, line, r.height_m, config_.obstacle, map);
+  map.rotated = r.rotated;
+  map.roll_rad = applied;
+  map.labels.copyTo(prev_labels_);
+  have_prev_labels_ = r.found;
+  prev_roll_ = applied;
+  return r;
+}
+
+}  // namespace glasses::ground

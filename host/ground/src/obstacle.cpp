@@ -1,0 +1,126 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "glasses/ground/obstacle.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "glasses/ground/vdisparity.hpp"
+#include "glasses/stereo/error.hpp"
+
+namespace glasses::ground {
+
+ObstacleMapper::ObstacleMapper(const CameraGeometry& g, int max_word) : geometry_(g) {
+  g.validate();
+  depth_lut_.assign(static_cast<std::size_t>(std::max(max_word, 2)), 0.0f);
+  const double fb8 = 8.0 * g.focal_px * g.baseline_m;
+  for (std::size_t w = 1; w < depth_lut_.size(); ++w) {
+    depth_lut_[w] = static_cast<float>(fb8 / static_cast<double>(w));
+  }
+  obstacle_word_.assign(g.height, 0);
+  dropoff_word_.assign(g.height, 0);
+  invalid_label_.assign(g.width, 0);
+}
+
+void ObstacleMapper::build(const cv::Mat& disp, int region_top, const GroundLine& line,
+                           double height_m, const ObstacleConfig& cfg, ObstacleMap& map) {
+  const int w = geometry_.width, h = geometry_.height;
+  if (disp.type() != CV_16UC1 || disp.cols != w || disp.rows != h) {
+    throw Error("obstacle map: disparity must be CV_16UC1 of the geometry's size");
+  }
+  map.labels.create(h, w, CV_8UC1);
+  region_top = std::clamp(region_top, 0, h);
+  map.region_top = region_top;
+
+  // Per-row thresholds. A pixel with disparity d on row v, where the ground has disparity g, lies
+  // on the viewing ray at g / d of the distance to the ground point, i.e. H = h (1 - g / d) above
+  // the plane: H > tol  <=>  d > g / (1 - tol / h); H < -drop  <=>  d < g / (1 + drop / h).
+  const double up = 1.0 - cfg.obstacle_tolerance_m / height_m;
+  const double down = 1.0 + cfg.dropoff_tolerance_m / height_m;
+  for (int v = region_top; v < h; ++v) {
+    const double g = line.at(v);
+    const double obs = std::max(up > 0 ? g / up : 1e9, g + cfg.min_margin_px);
+    const double drop = std::min(g / down, g - cfg.min_margin_px);
+    obstacle_word_[v] = static_cast<int>(std::clamp(std::floor(8.0 * obs), -1.0, 70000.0));
+    dropoff_word_[v] = static_cast<int>(std::clamp(std::ceil(8.0 * drop), 0.0, 70000.0));
+  }
+
+  // Near field: rows whose ground point is nearer than near_field_m.
+  const double g_near = geometry_.focal_px * geometry_.baseline_m / cfg.near_field_m;
+  near_top_ = h;
+  if (line.a > 0) {
+    near_top_ = static_cast<int>(std::ceil((g_near - line.b) / line.a));
+  } else if (line.b >= g_near) {
+    near_top_ = region_top;
+  }
+  near_top_ = std::clamp(near_top_, region_top, h);
+  const int bs = std::max(cfg.invalid_block_px, 4);
+  const int blocks = (w + bs - 1) / bs;
+  invalid_label_.resize(w);  // no-op after the first frame
+
+  for (int v = 0; v < region_top; ++v) {
+    std::memset(map.labels.ptr<std::uint8_t>(v), static_cast<int>(Label::kOutside), w);
+  }
+  constexpr auto kOut = static_cast<std::uint8_t>(Label::kOutside);
+  constexpr auto kGnd = static_cast<std::uint8_t>(Label::kGround);
+  constexpr auto kObs = static_cast<std::uint8_t>(Label::kObstacle);
+  constexpr auto kDrop = static_cast<std::uint8_t>(Label::kDropOff);
+  constexpr auto kUnk = static_cast<std::uint8_t>(Label::kUnknown);
+  // Label of an invalid pixel per column: kObstacle inside a flagged near-field block, else
+  // kUnknown.
+  std::uint8_t* inv = invalid_label_.data();
+  std::memset(inv, kUnk, w);
+  for (int v = region_top; v < h; ++v) {
+    if (v >= near_top_ && (v - near_top_) % bs == 0) {
+      // New block row: count the invalid pixels of rows [v, v + bs), flag the mostly invalid
+      // blocks.
+      const int v1 = std::min(v + bs, h);
+      for (int b = 0; b < blocks; ++b) {
+        const int u0 = b * bs, u1 = std::min(u0 + bs, w);
+        int pixels = 0, invalid = 0;
+        for (int r = v; r < v1; ++r) {
+          const std::uint16_t* p = disp.ptr<std::uint16_t>(r);
+          for (int u = u0; u < u1; ++u) {
+            pixels += p[u] != kOutsideWord;
+            invalid += p[u] == 0;
+          }
+        }
+        const bool flag = pixels >= bs * bs / 4 && invalid >= cfg.invalid_block_fraction * pixels;
+        std::memset(inv + u0, flag ? kObs : kUnk, u1 - u0);
+      }
+    }
+    const std::uint16_t* p = disp.ptr<std::uint16_t>(v);
+    std::uint8_t* out = map.labels.ptr<std::uint8_t>(v);
+    // Thresholds clamped to the word range; branch-free selects so that the loop vectorises.
+    const std::uint16_t ow = static_cast<std::uint16_t>(std::clamp(obstacle_word_[v], 0, 0xFFFF));
+    const std::uint16_t dw = static_cast<std::uint16_t>(std::clamp(dropoff_word_[v], 0, 0xFFFF));
+    const bool all_obstacle = obstacle_word_[v] < 0;  // the ground is above the horizon here
+    for (int u = 0; u < w; ++u) {
+      const std::uint16_t x = p[u];
+      std::uint8_t l = (x > ow || all_obstacle) ? kObs : kGnd;
+      l = x < dw ? kDrop : l;
+      l = x == 0 ? inv[u] : l;
+      l = x == kOutsideWord ? kOut : l;
+      out[u] = l;
+    }
+  }
+
+  if (cfg.depth) {
+    map.depth_m.create(h, w, CV_32FC1);
+    const int lut = static_cast<int>(depth_lut_.size());
+    const float fb8 = static_cast<float>(8.0 * geometry_.focal_px * geometry_.baseline_m);
+    for (int v = 0; v < region_top; ++v) {
+      std::memset(map.depth_m.ptr<float>(v), 0, sizeof(float) * w);
+    }
+    for (int v = region_top; v < h; ++v) {
+      const std::uint16_t* p = disp.ptr<std::uint16_t>(v);
+      float* z = map.depth_m.ptr<float>(v);
+      for (int u = 0; u < w; ++u) {
+        const int x = p[u];
+        z[u] = x < lut ? depth_lut_[x] : (x == kOutsideWord ? 0.0f : fb8 / static_cast<float>(x));
+      }
+    }
+  }
+}
+
+}  // namespace glasses::ground

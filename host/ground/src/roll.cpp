@@ -1,0 +1,158 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "glasses/ground/roll.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "glasses/ground/obstacle_map.hpp"
+#include "glasses/ground/vdisparity.hpp"
+#include "glasses/stereo/error.hpp"
+
+namespace glasses::ground {
+
+namespace {
+constexpr double kFix = 65536.0;
+inline std::int32_t to_fix(double x) {
+  return static_cast<std::int32_t>(std::lround(x * kFix));
+}
+}  // namespace
+
+void rotate_disparity(const cv::Mat& src, cv::Mat& dst, double angle_rad, double cx, double cy) {
+  if (src.type() != CV_16UC1 || dst.type() != CV_16UC1 || src.size() != dst.size() ||
+      src.data == dst.data) {
+    throw Error("rotate_disparity: need distinct CV_16UC1 frames of the same size");
+  }
+  const double c = std::cos(angle_rad), s = std::sin(angle_rad);
+  const int w = src.cols, h = src.rows;
+  const std::int32_t dx_u = to_fix(c), dy_u = to_fix(s);
+  // Source x = cx + c (u - cx) - s (v - cy), y = cy + s (u - cx) + c (v - cy); +0.5 for rounding.
+  for (int v = 0; v < h; ++v) {
+    std::int32_t x = to_fix(cx + c * (0 - cx) - s * (v - cy) + 0.5);
+    std::int32_t y = to_fix(cy + s * (0 - cx) + c * (v - cy) + 0.5);
+    std::uint16_t* out = dst.ptr<std::uint16_t>(v);
+    for (int u = 0; u < w; ++u, x += dx_u, y += dy_u) {
+      const int sx = x >> 16, sy = y >> 16;  // arithmetic shift = floor
+      out[u] = (static_cast<unsigned>(sx) < static_cast<unsigned>(w) &&
+                static_cast<unsigned>(sy) < static_cast<unsigned>(h))
+                   ? src.ptr<std::uint16_t>(sy)[sx]
+                   : kOutsideWord;
+    }
+  }
+}
+
+RollEstimator::RollEstimator(int width, int height, int max_word, double cx, double cy)
+    : width_(width), height_(height), max_word_(max_word), cx_(cx), cy_(cy) {
+  hist_.assign(static_cast<std::size_t>(max_word), 0);
+  col_sum_.assign(width, 0);
+  col_count_.assign(width, 0);
+  points_.reserve(width);
+  estimator_.reserve(width);
+}
+
+void RollEstimator::estimate(const cv::Mat& disp, const cv::Mat& prev_labels, double prev_roll,
+                             const RollConfig& cfg, Rng& rng, RollResult& out) {
+  out = RollResult{};
+  std::fill(hist_.begin(), hist_.end(), 0u);
+  const unsigned limit = static_cast<unsigned>(max_word_ - 1);
+  const int mode_top =
+      std::clamp(static_cast<int>(std::lround(cfg.mode_top_fraction * height_)), 0, height_);
+  const int mode_bottom = std::clamp(
+      static_cast<int>(std::lround(cfg.mode_bottom_fraction * height_)), mode_top, height_);
+
+  // 1. Mode of disparity in the regions most likely to be ground.
+  std::int64_t votes = 0;
+  if (!prev_labels.empty() && prev_labels.size() == disp.size()) {
+    // Previous ground pixels, mapped from the previous compensated frame (every second pixel).
+    const double c = std::cos(-prev_roll), s = std::sin(-prev_roll);
+    const double ox = cx_, oy = cy_;
+    for (int v = mode_top; v < mode_bottom; v += 2) {
+      const std::uint16_t* p = disp.ptr<std::uint16_t>(v);
+      for (int u = 0; u < width_; u += 2) {
+        const unsigned w = p[u];
+        if (w - 1u >= limit) continue;
+        const int lu = static_cast<int>(std::floor(ox + c * (u - ox) - s * (v - oy) + 0.5));
+        const int lv = static_cast<int>(std::floor(oy + s * (u - ox) + c * (v - oy) + 0.5));
+        if (static_cast<unsigned>(lu) >= static_cast<unsigned>(width_) ||
+            static_cast<unsigned>(lv) >= static_cast<unsigned>(height_))
+          continue;
+        if (prev_labels.ptr<std::uint8_t>(lv)[lu] != static_cast<std::uint8_t>(Label::kGround))
+          continue;
+        ++hist_[w];
+        ++votes;
+      }
+    }
+    out.mode_from_previous = votes >= cfg.min_mode_pixels / 4;  // a quarter of the pixels sampled
+    if (!out.mode_from_previous) std::fill(hist_.begin(), hist_.end(), 0u);
+  }
+  if (!out.mode_from_previous) {
+    // Fixed areas side by side, each pixel a vote into one histogram.
+    const int areas = std::max(cfg.mode_areas, 1);
+    for (int k = 0; k < areas; ++k) {
+      const int u0 = (k * width_) / areas + width_ / (8 * areas);
+      const int u1 = ((k + 1) * width_) / areas - width_ / (8 * areas);
+      for (int v = mode_top; v < mode_bottom; v += 2) {
+        const std::uint16_t* p = disp.ptr<std::uint16_t>(v);
+        for (int u = u0; u < u1; u += 2) {
+          const unsigned w = p[u];
+          if (w - 1u < limit) ++hist_[w];
+        }
+      }
+    }
+  }
+  // Mode of the histogram smoothed by a box of +-band.
+  const int band = std::max(0, static_cast<int>(std::lround(cfg.band_px * 8)));
+  std::int64_t run = 0;
+  std::int64_t best = -1;
+  int mode = 0;
+  for (int w = 1; w < max_word_ + band; ++w) {
+    if (w < max_word_) run += hist_[w];
+    if (w - 2 * band - 1 >= 1) run -= hist_[w - 2 * band - 1];
+    const int centre = w - band;
+    if (centre >= 1 && centre < max_word_ && run > best) {
+      best = run;
+      mode = centre;
+    }
+  }
+  if (best <= 0) return;
+  out.mode_px = mode / 8.0;
+
+  // 2. Band of points near the mode: per column the mean row.
+  std::fill(col_sum_.begin(), col_sum_.end(), 0);
+  std::fill(col_count_.begin(), col_count_.end(), 0);
+  const int lo = mode - band;
+  const unsigned span = static_cast<unsigned>(2 * band);
+  const int scan_top =
+      std::clamp(static_cast<int>(std::lround(cfg.scan_top_fraction * height_)), 0, height_);
+  for (int v = scan_top; v < height_; ++v) {
+    const std::uint16_t* p = disp.ptr<std::uint16_t>(v);
+    for (int u = 0; u < width_; ++u) {
+      const bool in = static_cast<unsigned>(p[u] - lo) <= span;
+      col_sum_[u] += in ? v : 0;
+      col_count_[u] += in;
+    }
+  }
+  points_.clear();
+  const int max_count = cfg.max_column_count > 0 ? cfg.max_column_count : height_;
+  for (int u = 0; u < width_; ++u) {
+    if (col_count_[u] >= std::max(cfg.min_column_count, 1) && col_count_[u] <= max_count) {
+      // Unit weights: every column counts once, however many band pixels it has.
+      points_.push_back(
+          {static_cast<double>(u), static_cast<double>(col_sum_[u]) / col_count_[u], 1.0});
+    }
+  }
+  out.columns = static_cast<int>(points_.size());
+
+  // 3. Robust fit of the row trend across columns.
+  LineModel model;
+  model.min_dx = cfg.min_dx;
+  const double smax = std::tan(cfg.max_deg * std::numbers::pi / 180.0);
+  model.slope_min = -smax;
+  model.slope_max = smax;
+  if (!estimator_.estimate(model, points_, cfg.ransac, rng, out.fit)) return;
+  if (out.fit.inliers < cfg.min_columns || !model.plausible(out.fit.params)) return;
+  out.found = true;
+  out.roll_rad = std::atan(out.fit.params[0]);
+}
+
+}  // namespace glasses::ground

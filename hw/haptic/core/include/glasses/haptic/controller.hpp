@@ -1,0 +1,86 @@
+// SPDX-License-Identifier: Apache-2.0
+// The haptic controller's portable core: byte-stream framing, packet checks, the 300 ms link
+// watchdog and the motor pattern state machine. The board layer only feeds received bytes and a
+// millisecond clock in, and drives three motor pins from update()'s result.
+// Freestanding C++14: no heap, no exceptions, no standard library containers.
+#pragma once
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "glasses/haptic/protocol.hpp"
+
+namespace glasses {
+namespace haptic {
+
+constexpr uint32_t kWatchdogMs = 300;  ///< no valid packet for this long -> fault pattern
+/// Fault pattern: all three motors pulse together, kFaultOnMs on then off, period kFaultPeriodMs.
+constexpr uint32_t kFaultOnMs = 200;
+constexpr uint32_t kFaultPeriodMs = 500;
+/// Test pattern: left, centre, right in turn for kTestStepMs each, then kTestStepMs all off.
+constexpr uint32_t kTestStepMs = 300;
+/// Longest accepted frame on the wire (without delimiter); longer ones are dropped as corrupt.
+constexpr size_t kMaxFrame = 16;
+
+/// Splits the byte stream at 0x00 delimiters and decodes each frame.
+class FrameReceiver {
+ public:
+  enum class Event : uint8_t { kNone, kPacket, kCorrupt };
+
+  /// Feeds one byte. Returns kPacket (and fills `out`) when a valid packet completed, kCorrupt
+  /// when a non-empty frame failed COBS, length, CRC, version or field checks, else kNone.
+  /// Empty frames (consecutive delimiters) are ignored: the host may send 0x00 to resynchronise.
+  Event push(uint8_t byte, Command& out);
+
+ private:
+  uint8_t buf_[kMaxFrame] = {};
+  size_t len_ = 0;
+  bool overflow_ = false;
+};
+
+enum class Mode : uint8_t {
+  kNormal = 0,          ///< motors follow the last command
+  kCommandedFault = 1,  ///< the host asked for the fault pattern (e.g. camera lost)
+  kTest = 2,            ///< the host asked for the test pattern
+  kWatchdogFault = 3,   ///< no valid packet for kWatchdogMs
+};
+
+struct Stats {
+  uint32_t packets_ok = 0;
+  uint32_t packets_corrupt = 0;  ///< dropped frames (bad COBS / length / CRC / version / field)
+  uint32_t seq_gaps = 0;         ///< valid packets whose sequence number was not last + 1
+  uint32_t watchdog_faults = 0;  ///< entries into kWatchdogFault
+};
+
+class Controller {
+ public:
+  /// The watchdog starts armed at `now_ms`: without packets the fault pattern starts after 300 ms.
+  explicit Controller(uint32_t now_ms) : last_valid_ms_(now_ms), mode_since_ms_(now_ms) {}
+
+  void on_byte(uint8_t byte, uint32_t now_ms);
+  /// Evaluates the watchdog and returns the motor outputs (kMotorLeft|kMotorCentre|kMotorRight).
+  /// Call at least every millisecond or two; the clock may wrap (unsigned differences).
+  uint8_t update(uint32_t now_ms);
+
+  Mode mode() const { return mode_; }
+  const Stats& stats() const { return stats_; }
+  uint8_t commanded_motors() const { return motors_; }
+
+ private:
+  void enter(Mode m, uint32_t now_ms);
+
+  FrameReceiver rx_;
+  Stats stats_;
+  uint32_t last_valid_ms_;
+  uint32_t mode_since_ms_;
+  Mode mode_ = Mode::kNormal;
+  uint8_t motors_ = 0;
+  uint8_t last_seq_ = 0;
+  bool have_seq_ = false;
+};
+
+/// The pattern generator on its own (pure): outputs for `mode` at `elapsed_ms` after entering it.
+uint8_t pattern_outputs(Mode mode, uint8_t motors, uint32_t elapsed_ms);
+
+}  // namespace haptic
+}  // namespace glasses

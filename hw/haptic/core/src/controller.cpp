@@ -1,0 +1,88 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "glasses/haptic/controller.hpp"
+
+#include "glasses/haptic/cobs.hpp"
+
+namespace glasses {
+namespace haptic {
+
+FrameReceiver::Event FrameReceiver::push(uint8_t byte, Command& out) {
+  if (byte != 0) {
+    if (len_ < kMaxFrame) {
+      buf_[len_++] = byte;
+    } else {
+      overflow_ = true;
+    }
+    return Event::kNone;
+  }
+  const size_t len = len_;
+  const bool overflow = overflow_;
+  len_ = 0;
+  overflow_ = false;
+  if (len == 0 && !overflow) return Event::kNone;
+  if (overflow) return Event::kCorrupt;
+  uint8_t payload[kMaxFrame];
+  const size_t n = cobs_decode(buf_, len, payload, sizeof payload);
+  if (n == 0) return Event::kCorrupt;
+  return parse_payload(payload, n, out) == DecodeStatus::kOk ? Event::kPacket : Event::kCorrupt;
+}
+
+void Controller::enter(Mode m, uint32_t now_ms) {
+  if (m == mode_) return;
+  mode_ = m;
+  mode_since_ms_ = now_ms;
+  if (m == Mode::kWatchdogFault) ++stats_.watchdog_faults;
+}
+
+void Controller::on_byte(uint8_t byte, uint32_t now_ms) {
+  Command cmd;
+  const FrameReceiver::Event e = rx_.push(byte, cmd);
+  if (e == FrameReceiver::Event::kCorrupt) {
+    ++stats_.packets_corrupt;
+    return;
+  }
+  if (e != FrameReceiver::Event::kPacket) return;
+  ++stats_.packets_ok;
+  if (have_seq_ && cmd.seq != static_cast<uint8_t>(last_seq_ + 1)) ++stats_.seq_gaps;
+  have_seq_ = true;
+  last_seq_ = cmd.seq;
+  last_valid_ms_ = now_ms;
+  motors_ = cmd.motors;
+  switch (cmd.pattern) {
+    case Pattern::kNormal:
+      enter(Mode::kNormal, now_ms);
+      break;
+    case Pattern::kFault:
+      enter(Mode::kCommandedFault, now_ms);
+      break;
+    case Pattern::kTest:
+      enter(Mode::kTest, now_ms);
+      break;
+  }
+}
+
+uint8_t Controller::update(uint32_t now_ms) {
+  if (mode_ != Mode::kWatchdogFault &&
+      static_cast<uint32_t>(now_ms - last_valid_ms_) >= kWatchdogMs) {
+    enter(Mode::kWatchdogFault, now_ms);
+  }
+  return pattern_outputs(mode_, motors_, static_cast<uint32_t>(now_ms - mode_since_ms_));
+}
+
+uint8_t pattern_outputs(Mode mode, uint8_t motors, uint32_t elapsed_ms) {
+  switch (mode) {
+    case Mode::kNormal:
+      return static_cast<uint8_t>(motors & kMotorMask);
+    case Mode::kCommandedFault:
+    case Mode::kWatchdogFault:
+      return (elapsed_ms % kFaultPeriodMs) < kFaultOnMs ? kMotorMask : 0;
+    case Mode::kTest: {
+      const uint32_t step = (elapsed_ms / kTestStepMs) % 4;
+      return step < 3 ? static_cast<uint8_t>(1u << step) : 0;
+    }
+  }
+  return kMotorMask;
+}
+
+}  // namespace haptic
+}  // namespace glasses

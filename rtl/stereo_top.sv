@@ -1,0 +1,249 @@
+// SPDX-License-Identifier: Apache-2.0
+// The streaming stereo pipeline (docs/stereo-pipeline.md): census, costs, aggregate, select,
+// subpixel, median, output, for inputs that are already rectified (identity rectification).
+//
+// Timing (rtl/README.md): the pipeline moves in "steps"; all registers advance together (en).
+// A frame is W*H input steps (one left+right pixel pair each) followed by LAT flush steps, with
+//   LAT = (RY + 1) * W + RX + D + 16,   RX = CWIN / 2, RY = CHIN / 2.
+// Output word k (raster order) is pushed in step k + LAT and is on out_data_o from the next
+// clock. A step is taken in a clock when the output FIFO holds fewer than two words and, for an
+// input step, in_valid_i is high. There is no per-row overhead; in_ready_o is low during the
+// flush. A start-of-frame beat always begins a new frame (a truncated frame is dropped).
+module stereo_top
+#(
+  parameter int MAX_W = 1280,
+  parameter int MAX_H = 512,
+  parameter int D     = 64,
+  parameter int CWIN  = 9,
+  parameter int CHIN  = 7
+) (
+  input  logic        clk_i,
+  input  logic        rst_ni,
+  // register interface (word addresses, writes take effect at the next start of frame)
+  input  logic        reg_we_i,
+  input  logic [3:0]  reg_addr_i,
+  input  logic [31:0] reg_wdata_i,
+  output logic [31:0] reg_rdata_o,
+  // input stream: one left + right pixel pair per beat
+  input  logic        in_valid_i,
+  output logic        in_ready_o,
+  input  logic [7:0]  in_left_i,
+  input  logic [7:0]  in_right_i,
+  input  logic        in_sof_i,
+  input  logic        in_eol_i,
+  // output stream: one disparity word per beat
+  output logic        out_valid_o,
+  input  logic        out_ready_i,
+  output logic [15:0] out_data_o,
+  output logic        out_sof_o,
+  output logic        out_eol_o
+);
+  `include "stereo_local.svh"
+
+  localparam int RX = CWIN / 2;
+  localparam int RY = CHIN / 2;
+  localparam int NB = CWIN * CHIN - 1;
+  localparam int IW = $clog2(D);
+  localparam int LAT_C = RX + D + 16;   // LAT = (RY + 1) * W + LAT_C
+
+  // ---- registers ----
+  logic [CFGW-1:0]        regs_q, cfg_q;
+  logic [2:0]  sticky_q;      // {dropped beat, truncated frame, end-of-line flag mismatch}
+  logic [15:0] frames_q;
+  logic        run_q;
+
+  // Reset values: width, height, P1, P2, E, U, T, T enabled, median on, equiangular fit.
+  localparam logic [CFGW-1:0] CFG_RESET = {XW'(MAX_W), (YW-1)'(MAX_H), 7'd10, 8'd120,
+                                                   8'd8, 7'd5, 3'd1, 1'b1, 1'b1, 1'b0};
+
+  logic set_eol_err, set_trunc, set_drop, frame_done;
+
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      regs_q   <= CFG_RESET;
+      sticky_q <= '0;
+      frames_q <= '0;
+    end else begin
+      if (reg_we_i) begin
+        unique case (reg_addr_i)
+          4'h1: regs_q[C_WIDTH +: XW]     <= reg_wdata_i[XW-1:0];
+          4'h2: regs_q[C_HEIGHT +: (YW-1)]    <= reg_wdata_i[YW-2:0];
+          4'h3: regs_q[C_P1 +: 7]        <= reg_wdata_i[6:0];
+          4'h4: regs_q[C_P2 +: 8]        <= reg_wdata_i[7:0];
+          4'h5: regs_q[C_EDGE +: 8]  <= reg_wdata_i[7:0];
+          4'h6: regs_q[C_UNIQ +: 7]      <= reg_wdata_i[6:0];
+          4'h7: begin
+            regs_q[C_LR_TOL +: 3] <= reg_wdata_i[2:0];
+            regs_q[C_LR_EN]  <= reg_wdata_i[8];
+          end
+          4'h8: begin
+            regs_q[C_MEDIAN] <= reg_wdata_i[0];
+            regs_q[C_PARABOLA]  <= reg_wdata_i[1];
+          end
+          default: ;
+        endcase
+      end
+      if (reg_we_i && reg_addr_i == 4'h9) sticky_q <= '0;
+      else sticky_q <= sticky_q | {set_drop, set_trunc, set_eol_err};
+      if (frame_done) frames_q <= frames_q + 16'd1;
+    end
+  end
+
+  logic [XW+3:0] lat_reg;
+  assign lat_reg = (XW+4)'(RY + 1) * (XW+4)'(regs_q[C_WIDTH +: XW]) + (XW+4)'(LAT_C);
+
+  always_comb begin
+    reg_rdata_o = '0;
+    unique case (reg_addr_i)
+      4'h0: reg_rdata_o = {8'h5e, 4'(CHIN), 4'(CWIN), 8'(D), 8'h01};
+      4'h1: reg_rdata_o = 32'(regs_q[C_WIDTH +: XW]);
+      4'h2: reg_rdata_o = 32'(regs_q[C_HEIGHT +: (YW-1)]);
+      4'h3: reg_rdata_o = 32'(regs_q[C_P1 +: 7]);
+      4'h4: reg_rdata_o = 32'(regs_q[C_P2 +: 8]);
+      4'h5: reg_rdata_o = 32'(regs_q[C_EDGE +: 8]);
+      4'h6: reg_rdata_o = 32'(regs_q[C_UNIQ +: 7]);
+      4'h7: reg_rdata_o = {23'd0, regs_q[C_LR_EN], 5'd0, regs_q[C_LR_TOL +: 3]};
+      4'h8: reg_rdata_o = {30'd0, regs_q[C_PARABOLA], regs_q[C_MEDIAN]};
+      4'h9: reg_rdata_o = {frames_q, 12'd0, sticky_q, run_q};
+      4'hA: reg_rdata_o = 32'(lat_reg);
+      4'hB: reg_rdata_o = {16'(MAX_H), 16'(MAX_W)};
+      default: reg_rdata_o = '0;
+    endcase
+  end
+
+  // ---- step sequencer ----
+  logic [XW-1:0]        xs_q;
+  logic signed [YW-1:0] ys_q;
+  logic                 room;
+  logic                 input_step;   // the current step consumes a pixel pair
+  logic                 start;        // this clock takes step 0 of a new frame
+  logic                 en;           // this clock takes a step
+  logic                 push;
+  logic [PW-1:0]                 out_pos;
+
+  assign input_step = run_q && (ys_q < $signed({1'b0, cfg_q[C_HEIGHT +: (YW-1)]}));
+  assign in_ready_o = room && (!run_q || input_step);
+  assign start      = room && in_valid_i && in_sof_i && (!run_q || input_step);
+  assign en         = start || (room && run_q && (!input_step || in_valid_i));
+  logic take;         // the step consumes the input beat (step 0 included)
+  assign take       = start || (input_step && en);
+  assign set_drop   = room && in_valid_i && !in_sof_i && !run_q;
+  assign set_trunc  = start && run_q;
+  assign set_eol_err = en && input_step && !start &&
+                       (in_eol_i != ({1'b0, xs_q} + (XW+1)'(1) == {1'b0, cfg_q[C_WIDTH +: XW]}));
+
+  logic [CFGW-1:0] cfg;          // configuration of the step being taken
+  assign cfg = start ? regs_q : cfg_q;
+  logic [PW-1:0] step_pos;
+  assign step_pos = start ? {1'b1, XW'(0), YW'(0)} : {1'b1, xs_q, ys_q};
+
+  assign frame_done = push && out_pos[YW +: XW] + XW'(1) == cfg_q[C_WIDTH +: XW] &&
+                      $signed(out_pos[0 +: YW]) + YW'(1) == $signed({1'b0, cfg_q[C_HEIGHT +: (YW-1)]});
+
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      run_q <= 1'b0;
+      xs_q  <= '0;
+      ys_q  <= '0;
+      cfg_q <= CFG_RESET;
+    end else if (en) begin
+      if (start) cfg_q <= regs_q;
+      if (frame_done && !start) begin
+        run_q <= 1'b0;
+      end else begin
+        run_q <= 1'b1;
+      end
+      if ({1'b0, step_pos[YW +: XW]} + (XW+1)'(1) == {1'b0, cfg[C_WIDTH +: XW]}) begin
+        xs_q <= '0;
+        ys_q <= $signed(step_pos[0 +: YW]) + YW'(1);
+      end else begin
+        xs_q <= step_pos[YW +: XW] + XW'(1);
+        ys_q <= $signed(step_pos[0 +: YW]);
+      end
+    end
+  end
+
+  // ---- stages ----
+  logic [NB-1:0] code_l, code_r;
+  logic [3:0]    edge_c, edge_k;
+  logic [PW-1:0]          pos_c, pos_k, pos_a, pos_s, pos_p, pos_m;
+  logic [D*CW-1:0] cost;
+  logic [D*SW-1:0] sum;
+  logic [IW-1:0] dstar;
+  logic          sel_valid;
+  logic [SW-1:0] sm, s0, sp;
+  logic [WW-1:0] word_p, word_m;
+
+  stereo_census #(.MAX_W(MAX_W), .CWIN(CWIN), .CHIN(CHIN)) u_census (
+    .clk_i, .en_i(en), .clr_i(start), .cfg_i(cfg), .xs_i(step_pos[YW +: XW]),
+    .pix_l_i(take ? in_left_i : 8'd0), .pix_r_i(take ? in_right_i : 8'd0),
+    .pos_i(pos_back(step_pos, RY, RX + 2, cfg[C_WIDTH +: XW])),
+    .code_l_o(code_l), .code_r_o(code_r), .edge_o(edge_c), .pos_o(pos_c)
+  );
+
+  stereo_costs #(.D(D), .NB(NB)) u_costs (
+    .clk_i, .en_i(en), .clr_i(start), .code_l_i(code_l), .code_r_i(code_r), .edge_i(edge_c),
+    .pos_i(pos_c), .cost_o(cost), .edge_o(edge_k), .pos_o(pos_k)
+  );
+
+  stereo_aggregate #(.MAX_W(MAX_W), .D(D), .NB(NB)) u_aggregate (
+    .clk_i, .en_i(en), .clr_i(start), .cfg_i(cfg), .cost_i(cost), .edge_i(edge_k),
+    .pos_i(pos_k), .sum_o(sum), .pos_o(pos_a)
+  );
+
+  stereo_select #(.D(D)) u_select (
+    .clk_i, .en_i(en), .clr_i(start), .cfg_i(cfg), .sum_i(sum), .pos_i(pos_a),
+    .dstar_o(dstar), .valid_o(sel_valid), .sm_o(sm), .s0_o(s0), .sp_o(sp), .pos_o(pos_s)
+  );
+
+  stereo_subpixel #(.D(D)) u_subpixel (
+    .clk_i, .en_i(en), .clr_i(start), .cfg_i(cfg), .dstar_i(dstar), .valid_i(sel_valid),
+    .sm_i(sm), .s0_i(s0), .sp_i(sp), .pos_i(pos_s), .word_o(word_p), .pos_o(pos_p)
+  );
+
+  stereo_median #(.MAX_W(MAX_W)) u_median (
+    .clk_i, .en_i(en), .clr_i(start), .cfg_i(cfg), .word_i(word_p), .pos_i(pos_p),
+    .word_o(word_m), .pos_o(pos_m)
+  );
+
+  assign out_pos = pos_m;
+  assign push    = en && !start && pos_in_frame(pos_m, cfg_q[C_HEIGHT +: (YW-1)]);
+
+  stereo_output u_output (
+    .clk_i, .rst_ni, .clr_i(1'b0), .push_i(push), .word_i(word_m),
+    .sof_i(pos_m[YW +: XW] == '0 && $signed(pos_m[0 +: YW]) == '0),
+    .eol_i({1'b0, pos_m[YW +: XW]} + (XW+1)'(1) == {1'b0, cfg_q[C_WIDTH +: XW]}),
+    .room_o(room), .valid_o(out_valid_o), .ready_i(out_ready_i), .data_o(out_data_o),
+    .sof_o(out_sof_o), .eol_o(out_eol_o)
+  );
+
+`ifndef SYNTHESIS
+  // Stream stability: a beat that is not taken stays unchanged (input: checks the source).
+  logic        in_hold_q, out_hold_q;
+  logic [17:0] in_beat_q;
+  logic [17:0] out_beat_q;
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      in_hold_q  <= 1'b0;
+      out_hold_q <= 1'b0;
+      in_beat_q  <= '0;
+      out_beat_q <= '0;
+    end else begin
+      in_hold_q  <= in_valid_i && !in_ready_o;
+      out_hold_q <= out_valid_o && !out_ready_i;
+      in_beat_q  <= {in_sof_i, in_eol_i, in_left_i, in_right_i};
+      out_beat_q <= {out_sof_o, out_eol_o, out_data_o};
+    end
+  end
+  always_ff @(posedge clk_i) begin
+    if (rst_ni) begin
+      assert (!in_hold_q || (in_valid_i && in_beat_q == {in_sof_i, in_eol_i, in_left_i, in_right_i}))
+        else $error("input beat changed while stalled");
+      assert (!out_hold_q || (out_valid_o && out_beat_q == {out_sof_o, out_eol_o, out_data_o}))
+        else $error("output beat changed while stalled");
+      assert (!(out_valid_o && out_data_o > 16'(8 * (D - 1)))) else $error("word out of range");
+      assert (!push || pos_m[YW +: XW] < cfg_q[C_WIDTH +: XW]) else $error("output column out of range");
+    end
+  end
+`endif
+endmodule

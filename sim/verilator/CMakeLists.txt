@@ -1,0 +1,60 @@
+# SPDX-License-Identifier: Apache-2.0
+# Verilated builds of rtl/stereo_top.sv, the cycle-accurate harness and the "rtl" engine.
+# Regression builds keep assertions and FST tracing (d32_5x5 also line coverage); the speed build
+# is -O3 --x-assign fast --x-initial fast --noassert with OPT_FAST=-O2. One thread each.
+find_package(verilator REQUIRED HINTS $ENV{VERILATOR_ROOT})
+
+set(GLASSES_RTL_DIR ${PROJECT_SOURCE_DIR}/rtl)
+set(GLASSES_RTL_SOURCES
+  ${GLASSES_RTL_DIR}/stereo.vlt
+  ${GLASSES_RTL_DIR}/stereo_pkg.sv
+  ${GLASSES_RTL_DIR}/stereo_min_tree.sv
+  ${GLASSES_RTL_DIR}/stereo_delay.sv
+  ${GLASSES_RTL_DIR}/stereo_sgm_step.sv
+  ${GLASSES_RTL_DIR}/stereo_census.sv
+  ${GLASSES_RTL_DIR}/stereo_costs.sv
+  ${GLASSES_RTL_DIR}/stereo_aggregate.sv
+  ${GLASSES_RTL_DIR}/stereo_select.sv
+  ${GLASSES_RTL_DIR}/stereo_subpixel.sv
+  ${GLASSES_RTL_DIR}/stereo_median.sv
+  ${GLASSES_RTL_DIR}/stereo_output.sv
+  ${GLASSES_RTL_DIR}/stereo_top.sv)
+set(GLASSES_RTL_HEADERS ${GLASSES_RTL_DIR}/stereo_local.svh)
+
+# All models live in one library so that the Verilator runtime is compiled once.
+add_library(glasses_rtl_models STATIC)
+set(GLASSES_RTL_SIZE -GMAX_W=1280 -GMAX_H=512)
+set(GLASSES_RTL_CHECK --assert -Wno-fatal -O3 --x-assign unique --x-initial unique)
+
+function(glasses_verilate name d cw ch)
+  set(dir ${CMAKE_CURRENT_BINARY_DIR}/V${name})
+  verilate(glasses_rtl_models ${ARGN}
+    PREFIX Vstereo_${name} TOP_MODULE stereo_top DIRECTORY ${dir} THREADS 1
+    INCLUDE_DIRS ${GLASSES_RTL_DIR}
+    SOURCES ${GLASSES_RTL_SOURCES})
+  set(GLASSES_RTL_INCLUDES ${GLASSES_RTL_INCLUDES} ${dir} PARENT_SCOPE)
+endfunction()
+
+glasses_verilate(d32_5x5 32 5 5 TRACE_FST OPT_FAST -O1
+  VERILATOR_ARGS ${GLASSES_RTL_CHECK} --coverage-line ${GLASSES_RTL_SIZE} -GD=32 -GCWIN=5 -GCHIN=5)
+glasses_verilate(d64_9x7 64 9 7 TRACE_FST OPT_FAST -O1
+  VERILATOR_ARGS ${GLASSES_RTL_CHECK} ${GLASSES_RTL_SIZE} -GD=64 -GCWIN=9 -GCHIN=7)
+glasses_verilate(d128_9x7 128 9 7 TRACE_FST OPT_FAST -O1
+  VERILATOR_ARGS ${GLASSES_RTL_CHECK} ${GLASSES_RTL_SIZE} -GD=128 -GCWIN=9 -GCHIN=7)
+glasses_verilate(d64_9x7_fast 64 9 7 OPT_FAST -O2
+  VERILATOR_ARGS -O3 --x-assign fast --x-initial fast --noassert -Wno-fatal ${GLASSES_RTL_SIZE}
+  -GD=64 -GCWIN=9 -GCHIN=7)
+# The coverage runtime is needed once any model has coverage points.
+set_property(TARGET glasses_rtl_models PROPERTY VERILATOR_COVERAGE ON)
+set_property(TARGET glasses_rtl_models PROPERTY POSITION_INDEPENDENT_CODE ON)
+
+add_library(glasses_rtl
+  src/dut_models.cpp
+  src/harness.cpp
+  src/rtl_engine.cpp)
+target_include_directories(glasses_rtl PUBLIC include)
+# Verilator's runtime and the generated headers are third-party code for our warning flags.
+target_include_directories(glasses_rtl SYSTEM PRIVATE ${GLASSES_RTL_INCLUDES}
+  ${VERILATOR_ROOT}/include ${VERILATOR_ROOT}/include/vltstd)
+target_link_libraries(glasses_rtl PUBLIC glasses_stereo glasses_model opencv_core
+  PRIVATE glasses_rtl_models glasses_warnings)

@@ -1,0 +1,77 @@
+// SPDX-License-Identifier: Apache-2.0
+// One Verilated stereo_top (rtl/stereo_top.sv) behind a small clocked interface, so that the
+// harness and the rtl engine are written once for every parameter set that is Verilated.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace glasses::rtl {
+
+/// Synthesis parameters of one Verilated build.
+struct BuildInfo {
+  std::string name;     ///< e.g. "d64_9x7"
+  int disparities = 0;  ///< D
+  int census_w = 0;     ///< window width
+  int census_h = 0;     ///< window height
+  int max_width = 0;
+  int max_height = 0;
+  bool fast = false;      ///< speed build (-O3, no assertions, no trace)
+  bool coverage = false;  ///< line coverage compiled in
+  bool trace = false;     ///< FST tracing compiled in
+};
+
+/// Input pins driven for the next clock.
+struct DutInputs {
+  bool in_valid = false;
+  std::uint8_t left = 0;
+  std::uint8_t right = 0;
+  bool sof = false;
+  bool eol = false;
+  bool out_ready = false;
+  bool reg_we = false;
+  std::uint8_t reg_addr = 0;
+  std::uint32_t reg_wdata = 0;
+};
+
+/// Outputs seen during the clock (before its rising edge).
+struct DutOutputs {
+  bool in_ready = false;
+  bool out_valid = false;
+  std::uint16_t data = 0;
+  bool sof = false;
+  bool eol = false;
+  std::uint32_t reg_rdata = 0;
+};
+
+class Dut {
+ public:
+  virtual ~Dut() = default;
+  [[nodiscard]] virtual const BuildInfo& info() const = 0;
+  /// Holds reset low for `cycles` clocks (inputs idle), then releases it.
+  virtual void reset(int cycles) = 0;
+  /// Applies the inputs, evaluates, returns the outputs of this clock, then clocks once.
+  virtual DutOutputs clock(const DutInputs& in) = 0;
+  /// Combinational register read (no clock).
+  virtual std::uint32_t read_reg(std::uint8_t addr) = 0;
+  /// Asserts reset asynchronously for one clock in the middle of operation.
+  virtual void pulse_reset() = 0;
+  [[nodiscard]] virtual std::uint64_t cycles() const = 0;
+  /// True once an assertion of the design has failed (regression builds).
+  [[nodiscard]] virtual bool assertion_failed() const = 0;
+  /// FST waveform from now on (builds with trace only; false otherwise).
+  virtual bool open_trace(const std::string& path) = 0;
+  virtual void close_trace() = 0;
+  /// Writes the coverage database (builds with coverage only; false otherwise).
+  virtual bool write_coverage(const std::string& path) = 0;
+};
+
+/// The Verilated builds linked into this library.
+std::vector<BuildInfo> builds();
+/// Creates a Dut of the named build; throws glasses::Error for an unknown name.
+std::unique_ptr<Dut> make_dut(std::string_view build);
+
+}  // namespace glasses::rtl

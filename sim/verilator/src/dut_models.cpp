@@ -1,0 +1,168 @@
+// SPDX-License-Identifier: Apache-2.0
+// The Verilated builds of stereo_top (sim/verilator/CMakeLists.txt) behind glasses::rtl::Dut.
+#include <verilated.h>
+#include <verilated_cov.h>
+#include <verilated_fst_c.h>
+
+#include "Vstereo_d128_9x7.h"
+#include "Vstereo_d32_5x5.h"
+#include "Vstereo_d64_9x7.h"
+#include "Vstereo_d64_9x7_fast.h"
+#include "glasses/rtl/dut.hpp"
+#include "glasses/stereo/error.hpp"
+
+namespace glasses::rtl {
+namespace {
+
+constexpr int kMaxW = 1280;
+constexpr int kMaxH = 512;
+
+template <class V, bool kTrace, bool kCoverage>
+class DutImpl final : public Dut {
+ public:
+  explicit DutImpl(BuildInfo info)
+      : info_(std::move(info)), ctx_(std::make_unique<VerilatedContext>()) {
+    ctx_->randReset(2);
+    ctx_->fatalOnError(false);
+    ctx_->traceEverOn(kTrace);
+    top_ = std::make_unique<V>(ctx_.get(), "top");
+    top_->clk_i = 0;
+    top_->rst_ni = 1;
+    top_->eval();
+  }
+  ~DutImpl() override {
+    close_trace();
+    top_->final();
+  }
+
+  const BuildInfo& info() const override { return info_; }
+
+  void reset(int cycles) override {
+    DutInputs idle;
+    set_inputs(idle);
+    top_->rst_ni = 0;
+    top_->eval();
+    for (int i = 0; i < cycles; ++i) tick();
+    top_->rst_ni = 1;
+    top_->eval();
+  }
+
+  void pulse_reset() override { reset(1); }
+
+  DutOutputs clock(const DutInputs& in) override {
+    set_inputs(in);
+    top_->eval();
+    DutOutputs out;
+    out.in_ready = top_->in_ready_o != 0;
+    out.out_valid = top_->out_valid_o != 0;
+    out.data = static_cast<std::uint16_t>(top_->out_data_o);
+    out.sof = top_->out_sof_o != 0;
+    out.eol = top_->out_eol_o != 0;
+    out.reg_rdata = top_->reg_rdata_o;
+    tick();
+    return out;
+  }
+
+  std::uint32_t read_reg(std::uint8_t addr) override {
+    top_->reg_addr_i = addr;
+    top_->reg_we_i = 0;
+    top_->eval();
+    return top_->reg_rdata_o;
+  }
+
+  std::uint64_t cycles() const override { return cycles_; }
+  bool assertion_failed() const override { return ctx_->gotError(); }
+
+  bool open_trace(const std::string& path) override {
+    if constexpr (kTrace) {
+      close_trace();
+      trace_ = std::make_unique<VerilatedFstC>();
+      top_->trace(trace_.get(), 99);
+      trace_->open(path.c_str());
+      return true;
+    } else {
+      (void)path;
+      return false;
+    }
+  }
+
+  void close_trace() override {
+    if constexpr (kTrace) {
+      if (trace_) {
+        trace_->close();
+        trace_.reset();
+      }
+    }
+  }
+
+  bool write_coverage(const std::string& path) override {
+    if constexpr (kCoverage) {
+      ctx_->coveragep()->write(path.c_str());
+      return true;
+    } else {
+      (void)path;
+      return false;
+    }
+  }
+
+ private:
+  void set_inputs(const DutInputs& in) {
+    top_->in_valid_i = in.in_valid;
+    top_->in_left_i = in.left;
+    top_->in_right_i = in.right;
+    top_->in_sof_i = in.sof;
+    top_->in_eol_i = in.eol;
+    top_->out_ready_i = in.out_ready;
+    top_->reg_we_i = in.reg_we;
+    top_->reg_addr_i = in.reg_addr;
+    top_->reg_wdata_i = in.reg_wdata;
+  }
+
+  void tick() {
+    top_->clk_i = 1;
+    top_->eval();
+    ++time_;
+    if constexpr (kTrace) {
+      if (trace_) trace_->dump(time_ * 10);
+    }
+    top_->clk_i = 0;
+    top_->eval();
+    if constexpr (kTrace) {
+      if (trace_) trace_->dump(time_ * 10 + 5);
+    }
+    ++cycles_;
+  }
+
+  BuildInfo info_;
+  std::unique_ptr<VerilatedContext> ctx_;
+  std::unique_ptr<V> top_;
+  std::unique_ptr<VerilatedFstC> trace_;
+  std::uint64_t time_ = 0;
+  std::uint64_t cycles_ = 0;
+};
+
+}  // namespace
+
+std::vector<BuildInfo> builds() {
+  return {
+      {"d32_5x5", 32, 5, 5, kMaxW, kMaxH, false, true, true},
+      {"d64_9x7", 64, 9, 7, kMaxW, kMaxH, false, false, true},
+      {"d128_9x7", 128, 9, 7, kMaxW, kMaxH, false, false, true},
+      {"d64_9x7_fast", 64, 9, 7, kMaxW, kMaxH, true, false, false},
+  };
+}
+
+std::unique_ptr<Dut> make_dut(std::string_view build) {
+  for (const BuildInfo& b : builds()) {
+    if (b.name != build) continue;
+    if (b.name == "d32_5x5") return std::make_unique<DutImpl<Vstereo_d32_5x5, true, true>>(b);
+    if (b.name == "d64_9x7") return std::make_unique<DutImpl<Vstereo_d64_9x7, true, false>>(b);
+    if (b.name == "d128_9x7") return std::make_unique<DutImpl<Vstereo_d128_9x7, true, false>>(b);
+    if (b.name == "d64_9x7_fast") {
+      return std::make_unique<DutImpl<Vstereo_d64_9x7_fast, false, false>>(b);
+    }
+  }
+  throw Error("rtl: no Verilated build named '" + std::string(build) + "'");
+}
+
+}  // namespace glasses::rtl

@@ -1,0 +1,14 @@
+# SPDX-License-Identifier: Apache-2.0
+# The `glasses` command line, run as a user would: outputs, bad inputs, exit codes.
+if(GLASSES_DEV AND TARGET glasses)
+  foreach(name cli_test run_test)
+    add_executable(${name} ${name}.cpp)
+    target_compile_definitions(${name} PRIVATE GLASSES_BIN="$<TARGET_FILE:glasses>"
+      GLASSES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    target_link_libraries(${name} PRIVATE opencv_imgcodecs opencv_core GTest::gtest_main fmt::fmt
+      glasses_warnings)
+    add_dependencies(${name} glasses)
+    gtest_discover_tests(${name})
+  endforeach()
+  target_link_libraries(run_test PRIVATE glasses_calib glasses_ground_synthetic nlohmann_json::nlohmann_json)
+endif()

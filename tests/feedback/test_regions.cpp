@@ -1,0 +1,203 @@
+// SPDX-License-Identifier: Apache-2.0
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "glasses/feedback/feedback.hpp"
+#include "glasses/stereo/error.hpp"
+
+namespace glasses::feedback {
+namespace {
+
+using ground::Label;
+using ground::ObstacleMap;
+
+constexpr int kW = 90;
+constexpr int kH = 60;
+
+/// A 90x60 map: upper half outside, lower half ground at 3 m.
+ObstacleMap ground_map() {
+  ObstacleMap m;
+  m.labels = cv::Mat(kH, kW, CV_8UC1, cv::Scalar(static_cast<int>(Label::kGround)));
+  m.labels.rowRange(0, kH / 2).setTo(static_cast<int>(Label::kOutside));
+  m.depth_m = cv::Mat(kH, kW, CV_32FC1, cv::Scalar(3.0f));
+  m.region_top = kH / 2;
+  return m;
+}
+
+void paint(ObstacleMap& m, cv::Rect r, Label l, float depth) {
+  m.labels(r).setTo(static_cast<int>(l));
+  m.depth_m(r).setTo(depth);
+}
+
+FeedbackConfig no_persistence() {
+  FeedbackConfig c;
+  c.on_frames = 1;
+  c.off_frames = 1;
+  return c;
+}
+
+TEST(Regions, DefaultRegionsTileTheLowerHalfExactly) {
+  FeedbackConfig c;
+  ObstacleMap m = ground_map();
+  std::array<RegionCounts, 3> counts;
+  count_regions(c, m, counts);
+  // 30 columns x 30 rows each, no pixel shared or missed.
+  for (const RegionCounts& r : counts) {
+    EXPECT_EQ(r.analysed, 30 * 30);
+    EXPECT_EQ(r.hazard, 0);
+  }
+}
+
+TEST(Regions, EachMotorFollowsItsRegion) {
+  Feedback fb(no_persistence());
+  ObstacleMap m = ground_map();
+  paint(m, {0, 40, 10, 10}, Label::kObstacle, 2.0f);  // left: 100 / 900 = 11 %
+  Decision d = fb.update(m, 0);
+  EXPECT_EQ(d.motors, (std::array<bool, 3>{true, false, false}));
+  EXPECT_NEAR(d.fraction[0], 100.0 / 900.0, 1e-12);
+  EXPECT_EQ(d.motor_bits(), 1);
+  paint(m, {60, 40, 10, 10}, Label::kObstacle, 2.0f);  // right too
+  d = fb.update(m, 50);
+  EXPECT_EQ(d.motors, (std::array<bool, 3>{true, false, true}));
+  EXPECT_EQ(d.motor_bits(), 5);
+  EXPECT_FALSE(d.center_distance_m.has_value());
+}
+
+TEST(Regions, ThresholdIsStrictFractionOfAnalysedPixels) {
+  FeedbackConfig c = no_persistence();
+  c.alarm_fraction = 0.1;
+  Feedback fb(c);
+  ObstacleMap m = ground_map();
+  paint(m, {30, 30, 10, 9}, Label::kObstacle, 2.0f);  // exactly 90 / 900 = 10 %: not above
+  EXPECT_FALSE(fb.update(m, 0).motors[kCentre]);
+  paint(m, {30, 39, 1, 1}, Label::kObstacle, 2.0f);  // 91 / 900
+  EXPECT_TRUE(fb.update(m, 50).motors[kCentre]);
+  // Outside pixels are not analysed: the same obstacle in a region half outside counts double.
+  ObstacleMap half = ground_map();
+  half.labels.rowRange(30, 45).setTo(static_cast<int>(Label::kOutside));
+  paint(half, {30, 50, 10, 5}, Label::kObstacle, 2.0f);  // 50 / 450 = 11 %
+  std::array<RegionCounts, 3> counts;
+  count_regions(c, half, counts);
+  EXPECT_EQ(counts[kCentre].analysed, 450);
+  EXPECT_NEAR(counts[kCentre].fraction(), 50.0 / 450.0, 1e-12);
+}
+
+TEST(Regions, DropOffCountsUnlessDisabled) {
+  FeedbackConfig c = no_persistence();
+  ObstacleMap m = ground_map();
+  paint(m, {30, 50, 30, 10}, Label::kDropOff, 4.0f);
+  EXPECT_TRUE(Feedback(c).update(m, 0).motors[kCentre]);
+  c.dropoff_is_obstacle = false;
+  EXPECT_FALSE(Feedback(c).update(m, 0).motors[kCentre]);
+  // kUnknown never counts as a hazard, but is analysed.
+  ObstacleMap u = ground_map();
+  paint(u, {30, 30, 30, 30}, Label::kUnknown, 0.0f);
+  std::array<RegionCounts, 3> counts;
+  count_regions(c, u, counts);
+  EXPECT_EQ(counts[kCentre].hazard, 0);
+  EXPECT_EQ(counts[kCentre].analysed, 900);
+}
+
+TEST(Regions, ConfigurableRegionsMayOverlap) {
+  FeedbackConfig c = no_persistence();
+  ASSERT_EQ(c.set("region.centre", "0.25,0.75,0.75,1"), "");
+  ObstacleMap m = ground_map();
+  paint(m, {25, 45, 10, 15}, Label::kObstacle, 2.0f);  // rows 45..59 -> inside 0.75*60 = 45..59
+  std::array<RegionCounts, 3> counts;
+  count_regions(c, m, counts);
+  // Centre: columns floor(22.5)=22..floor(67.5)=67 -> 45 columns, rows 45..59 -> 15 rows.
+  EXPECT_EQ(counts[kCentre].analysed, 45 * 15);
+  EXPECT_EQ(counts[kCentre].hazard, 150);
+  EXPECT_EQ(counts[kLeft].hazard, 5 * 15);  // columns 25..29 also in the left region
+}
+
+TEST(CentreDistance, MeanDepthOfCentreHazardPixelsWithDepth) {
+  FeedbackConfig c = no_persistence();
+  c.distance_min_pixels = 20;
+  Feedback fb(c);
+  ObstacleMap m = ground_map();
+  paint(m, {30, 40, 10, 10}, Label::kObstacle, 2.0f);
+  paint(m, {40, 40, 10, 10}, Label::kObstacle, 4.0f);
+  paint(m, {50, 40, 10, 10}, Label::kObstacle, 0.0f);  // no depth: not in the mean
+  paint(m, {0, 40, 10, 10}, Label::kObstacle, 9.0f);   // left region: not the centre
+  Decision d = fb.update(m, 0);
+  ASSERT_TRUE(d.center_distance_m.has_value());
+  EXPECT_NEAR(*d.center_distance_m, 3.0, 1e-6);
+  // Too few pixels with depth: no distance.
+  ObstacleMap few = ground_map();
+  paint(few, {30, 40, 30, 10}, Label::kObstacle, 0.0f);
+  paint(few, {30, 40, 19, 1}, Label::kObstacle, 2.0f);
+  d = fb.update(few, 50);
+  EXPECT_TRUE(d.motors[kCentre]);
+  EXPECT_FALSE(d.center_distance_m.has_value());
+  // No depth image at all: motors still work.
+  few.depth_m.release();
+  d = fb.update(few, 100);
+  EXPECT_TRUE(d.motors[kCentre]);
+  EXPECT_FALSE(d.center_distance_m.has_value());
+}
+
+TEST(Persistence, OnAfterNAlarmFramesOffAfterMClearFrames) {
+  Persistence p(3, 2);
+  const bool in[] = {1, 1, 0, 1, 1, 1, 1, 0, 1, 0, 0, 0};
+  const bool want[] = {0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 0, 0};
+  for (std::size_t i = 0; i < std::size(in); ++i) {
+    EXPECT_EQ(p.update(in[i]), want[i]) << "frame " << i;
+  }
+}
+
+TEST(Persistence, DefaultConfigSuppressesSingleFrameBlips) {
+  FeedbackConfig c;  // on 2, off 4
+  Feedback fb(c);
+  ObstacleMap clear = ground_map();
+  ObstacleMap blocked = ground_map();
+  paint(blocked, {30, 30, 30, 30}, Label::kObstacle, 2.0f);
+  EXPECT_FALSE(fb.update(blocked, 0).motors[kCentre]) << "one frame is a blip";
+  EXPECT_FALSE(fb.update(clear, 50).motors[kCentre]);
+  EXPECT_FALSE(fb.update(blocked, 100).motors[kCentre]);
+  EXPECT_TRUE(fb.update(blocked, 150).motors[kCentre]);
+  for (int k = 0; k < 3; ++k) EXPECT_TRUE(fb.update(clear, 200 + 50 * k).motors[kCentre]);
+  EXPECT_FALSE(fb.update(clear, 400).motors[kCentre]);
+}
+
+TEST(Feedback, RejectsBadMapsAndConfigs) {
+  Feedback fb(FeedbackConfig{});
+  ObstacleMap m = ground_map();
+  m.depth_m = cv::Mat(10, 10, CV_32FC1, cv::Scalar(1.0f));
+  EXPECT_THROW(fb.update(m, 0), Error);
+  m.labels = cv::Mat(kH, kW, CV_16UC1, cv::Scalar(0));
+  EXPECT_THROW(fb.update(m, 0), Error);
+  FeedbackConfig bad;
+  bad.alarm_fraction = 1.5;
+  EXPECT_NE(bad.validate().find("alarm_fraction"), std::string::npos);
+  EXPECT_THROW(Feedback{bad}, Error);
+}
+
+TEST(FeedbackConfig, ValidateNamesKeyAndRange) {
+  FeedbackConfig c;
+  EXPECT_EQ(c.validate(), "");
+  EXPECT_EQ(c.set("region.left", "0.5,0.5,0.2,1"), "");
+  EXPECT_NE(c.validate().find("region.left"), std::string::npos);
+  c = {};
+  EXPECT_EQ(c.set("on_frames", "0"), "");
+  EXPECT_NE(c.validate().find("on_frames must be in 1..100"), std::string::npos);
+  c = {};
+  EXPECT_EQ(c.set("speech.phrase", "Obstacle"), "");
+  EXPECT_NE(c.validate().find("speech.phrase must contain exactly one {}"), std::string::npos);
+  c = {};
+  EXPECT_NE(c.set("no.such.key", "1").find("unknown feedback key"), std::string::npos);
+  EXPECT_NE(c.set("on_frames", "two").find("on_frames"), std::string::npos);
+  EXPECT_NE(c.set("region.right", "1,2,3").find("x0,y0,x1,y1"), std::string::npos);
+  EXPECT_EQ(c.set("persistence_frames", "5"), "");
+  EXPECT_EQ(c.on_frames, 5);
+  EXPECT_EQ(c.off_frames, 5);
+  EXPECT_EQ(c.set("dropoff_is_obstacle", "false"), "");
+  EXPECT_FALSE(c.dropoff_is_obstacle);
+  for (std::string_view k : FeedbackConfig::keys()) {
+    EXPECT_EQ(c.set(k, "x").find("unknown feedback key"), std::string::npos) << k;
+  }
+}
+
+}  // namespace
+}  // namespace glasses::feedback

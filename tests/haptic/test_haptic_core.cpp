@@ -1,0 +1,270 @@
+// SPDX-License-Identifier: Apache-2.0
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include "glasses/haptic/cobs.hpp"
+#include "glasses/haptic/controller.hpp"
+#include "glasses/haptic/crc16.hpp"
+#include "glasses/haptic/protocol.hpp"
+
+namespace glasses::haptic {
+namespace {
+
+std::vector<uint8_t> wire(const Command& c) {
+  uint8_t out[kWireSize];
+  const size_t n = encode_packet(c, out);
+  return {out, out + n};
+}
+
+void feed(Controller& ctl, const std::vector<uint8_t>& bytes, uint32_t now) {
+  for (uint8_t b : bytes) ctl.on_byte(b, now);
+}
+
+TEST(Crc16, CheckValueAndEmpty) {
+  const uint8_t text[] = {'1', '2', '3', '4', '5', '6', '7', '8', '9'};
+  EXPECT_EQ(crc16_ccitt(text, sizeof text), 0x29B1);
+  EXPECT_EQ(crc16_ccitt(text, 0), 0xFFFF);
+  // Incremental equals one-shot.
+  EXPECT_EQ(crc16_ccitt_update(crc16_ccitt(text, 4), text + 4, 5), 0x29B1);
+}
+
+TEST(Cobs, KnownVectors) {
+  // From the COBS paper / Wikipedia examples.
+  const std::vector<std::pair<std::vector<uint8_t>, std::vector<uint8_t>>> cases = {
+      {{0x00}, {0x01, 0x01}},
+      {{0x00, 0x00}, {0x01, 0x01, 0x01}},
+      {{0x11, 0x22, 0x00, 0x33}, {0x03, 0x11, 0x22, 0x02, 0x33}},
+      {{0x11, 0x22, 0x33, 0x44}, {0x05, 0x11, 0x22, 0x33, 0x44}},
+      {{0x11, 0x00, 0x00, 0x00}, {0x02, 0x11, 0x01, 0x01, 0x01}},
+  };
+  for (const auto& [raw, enc] : cases) {
+    uint8_t out[16];
+    const size_t n = cobs_encode(raw.data(), raw.size(), out, sizeof out);
+    EXPECT_EQ(std::vector<uint8_t>(out, out + n), enc);
+    uint8_t dec[16];
+    const size_t m = cobs_decode(enc.data(), enc.size(), dec, sizeof dec);
+    EXPECT_EQ(std::vector<uint8_t>(dec, dec + m), raw);
+  }
+}
+
+TEST(Cobs, RandomRoundTripsIncludingLongRuns) {
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 500; ++trial) {
+    const size_t len = 1 + rng() % 600;
+    std::vector<uint8_t> raw(len);
+    const bool sparse_zeros = trial % 2 == 0;  // long non-zero runs exercise the 0xFF code
+    for (auto& b : raw) b = static_cast<uint8_t>(sparse_zeros ? 1 + rng() % 255 : rng() % 4);
+    std::vector<uint8_t> enc(cobs_max_encoded(len));
+    const size_t n = cobs_encode(raw.data(), len, enc.data(), enc.size());
+    ASSERT_GT(n, 0u);
+    for (size_t i = 0; i < n; ++i) ASSERT_NE(enc[i], 0) << "zero in encoded data";
+    std::vector<uint8_t> dec(len);
+    ASSERT_EQ(cobs_decode(enc.data(), n, dec.data(), dec.size()), len);
+    ASSERT_EQ(dec, raw);
+  }
+}
+
+TEST(Cobs, RejectsMalformedFrames) {
+  uint8_t out[16];
+  const uint8_t zero_inside[] = {0x03, 0x11, 0x00};
+  EXPECT_EQ(cobs_decode(zero_inside, sizeof zero_inside, out, sizeof out), 0u);
+  const uint8_t overrun[] = {0x05, 0x11, 0x22};
+  EXPECT_EQ(cobs_decode(overrun, sizeof overrun, out, sizeof out), 0u);
+  EXPECT_EQ(cobs_decode(overrun, 0, out, sizeof out), 0u);
+  const uint8_t fine[] = {0x05, 0x11, 0x22, 0x33, 0x44};
+  EXPECT_EQ(cobs_decode(fine, sizeof fine, out, 3), 0u) << "does not fit";
+  EXPECT_EQ(cobs_encode(fine, sizeof fine, out, 5), 0u) << "encoder capacity check";
+}
+
+TEST(Protocol, RoundTripAllCommands) {
+  for (int motors = 0; motors < 8; ++motors) {
+    for (int pattern = 0; pattern < 3; ++pattern) {
+      for (int seq : {0, 1, 0x7F, 0xFF}) {
+        Command c;
+        c.seq = static_cast<uint8_t>(seq);
+        c.motors = static_cast<uint8_t>(motors);
+        c.pattern = static_cast<Pattern>(pattern);
+        const std::vector<uint8_t> w = wire(c);
+        ASSERT_EQ(w.size(), kWireSize);
+        ASSERT_EQ(w.back(), 0);
+        for (size_t i = 0; i + 1 < w.size(); ++i) ASSERT_NE(w[i], 0);
+        uint8_t payload[kMaxFrame];
+        const size_t n = cobs_decode(w.data(), w.size() - 1, payload, sizeof payload);
+        Command d;
+        ASSERT_EQ(parse_payload(payload, n, d), DecodeStatus::kOk);
+        EXPECT_EQ(d.seq, c.seq);
+        EXPECT_EQ(d.motors, c.motors);
+        EXPECT_EQ(d.pattern, c.pattern);
+      }
+    }
+  }
+}
+
+TEST(Protocol, RejectsBadFields) {
+  uint8_t p[kPayloadSize] = {kProtocolVersion, 5, 0x08, 0, 0, 0};  // motor bit 3 set
+  auto seal = [&p]() {
+    const uint16_t crc = crc16_ccitt(p, 4);
+    p[4] = static_cast<uint8_t>(crc >> 8);
+    p[5] = static_cast<uint8_t>(crc);
+  };
+  Command c;
+  seal();
+  EXPECT_EQ(parse_payload(p, kPayloadSize, c), DecodeStatus::kBadField);
+  p[2] = 0x01;
+  p[3] = 3;  // no such pattern
+  seal();
+  EXPECT_EQ(parse_payload(p, kPayloadSize, c), DecodeStatus::kBadField);
+  p[3] = 0;
+  p[0] = 2;  // future version
+  seal();
+  EXPECT_EQ(parse_payload(p, kPayloadSize, c), DecodeStatus::kBadVersion);
+  p[0] = kProtocolVersion;
+  seal();
+  EXPECT_EQ(parse_payload(p, kPayloadSize, c), DecodeStatus::kOk);
+  EXPECT_EQ(parse_payload(p, kPayloadSize - 1, c), DecodeStatus::kBadLength);
+  p[1] ^= 0x10;
+  EXPECT_EQ(parse_payload(p, kPayloadSize, c), DecodeStatus::kBadCrc);
+}
+
+// Every single-bit and every two-bit corruption of a packet's wire bytes is rejected.
+TEST(Protocol, BitFlipsAreNeverAccepted) {
+  Command c;
+  c.seq = 42;
+  c.motors = kMotorLeft | kMotorRight;
+  const std::vector<uint8_t> good = wire(c);
+  const size_t bits = (good.size() - 1) * 8;  // the delimiter itself is not flipped
+  int tried = 0;
+  for (size_t a = 0; a < bits; ++a) {
+    for (size_t b = a; b < bits; ++b) {
+      std::vector<uint8_t> w = good;
+      w[a / 8] ^= static_cast<uint8_t>(1u << (a % 8));
+      if (b != a) w[b / 8] ^= static_cast<uint8_t>(1u << (b % 8));
+      Controller ctl(0);
+      feed(ctl, w, 0);
+      ctl.on_byte(0, 0);  // a flip to 0x00 splits the frame: flush whatever is left
+      ASSERT_EQ(ctl.stats().packets_ok, 0u) << "flip " << a << "," << b;
+      ASSERT_GE(ctl.stats().packets_corrupt, 1u);
+      ++tried;
+    }
+  }
+  EXPECT_EQ(tried, 56 * 57 / 2);
+}
+
+TEST(FrameReceiver, ResynchronisesAfterGarbageAndOverflow) {
+  Controller ctl(0);
+  Command c;
+  c.motors = kMotorCentre;
+  // Garbage without delimiter longer than a frame, then a delimiter: one corrupt frame.
+  feed(ctl, std::vector<uint8_t>(40, 0x55), 0);
+  ctl.on_byte(0, 0);
+  EXPECT_EQ(ctl.stats().packets_corrupt, 1u);
+  // Empty frames are ignored, the next packet is accepted.
+  feed(ctl, {0, 0, 0}, 0);
+  feed(ctl, wire(c), 0);
+  EXPECT_EQ(ctl.stats().packets_corrupt, 1u);
+  EXPECT_EQ(ctl.stats().packets_ok, 1u);
+  EXPECT_EQ(ctl.update(1), kMotorCentre);
+  // A truncated packet followed by a good one: the truncated one is dropped and counted.
+  std::vector<uint8_t> cut = wire(c);
+  cut.erase(cut.begin() + 3, cut.end() - 1);
+  feed(ctl, cut, 2);
+  c.seq = 1;
+  feed(ctl, wire(c), 2);
+  EXPECT_EQ(ctl.stats().packets_corrupt, 2u);
+  EXPECT_EQ(ctl.stats().packets_ok, 2u);
+}
+
+TEST(Controller, WatchdogFiresAt300msAndRecovers) {
+  Controller ctl(1000);
+  Command c;
+  c.motors = kMotorLeft;
+  feed(ctl, wire(c), 1000);
+  EXPECT_EQ(ctl.update(1000), kMotorLeft);
+  EXPECT_EQ(ctl.update(1299), kMotorLeft);
+  EXPECT_EQ(ctl.mode(), Mode::kNormal);
+  EXPECT_EQ(ctl.update(1300), kMotorMask) << "fault pattern starts with all motors on";
+  EXPECT_EQ(ctl.mode(), Mode::kWatchdogFault);
+  EXPECT_EQ(ctl.stats().watchdog_faults, 1u);
+  EXPECT_EQ(ctl.update(1300 + kFaultOnMs - 1), kMotorMask);
+  EXPECT_EQ(ctl.update(1300 + kFaultOnMs), 0);
+  EXPECT_EQ(ctl.update(1300 + kFaultPeriodMs - 1), 0);
+  EXPECT_EQ(ctl.update(1300 + kFaultPeriodMs), kMotorMask);
+  // Corrupt packets do not feed the watchdog.
+  std::vector<uint8_t> bad = wire(c);
+  bad[3] ^= 0x40;
+  feed(ctl, bad, 1900);
+  EXPECT_EQ(ctl.mode(), Mode::kWatchdogFault);
+  // The next valid packet restores normal operation at once.
+  c.seq = 1;
+  c.motors = kMotorRight;
+  feed(ctl, wire(c), 2000);
+  EXPECT_EQ(ctl.update(2000), kMotorRight);
+  EXPECT_EQ(ctl.mode(), Mode::kNormal);
+  EXPECT_EQ(ctl.stats().watchdog_faults, 1u);
+}
+
+TEST(Controller, StartsInFaultWithoutHostAndSurvivesClockWrap) {
+  const uint32_t start = 0xFFFFFF00u;  // wraps 256 ms later
+  Controller ctl(start);
+  EXPECT_EQ(ctl.update(start + 299), 0);
+  EXPECT_EQ(ctl.mode(), Mode::kNormal);
+  EXPECT_EQ(ctl.update(start + 300), kMotorMask);
+  EXPECT_EQ(ctl.mode(), Mode::kWatchdogFault);
+  Command c;
+  c.motors = kMotorCentre;
+  feed(ctl, wire(c), start + 400);
+  EXPECT_EQ(ctl.update(start + 400), kMotorCentre);
+  EXPECT_EQ(ctl.update(start + 699), kMotorCentre);
+  EXPECT_EQ(ctl.mode(), Mode::kNormal);
+  EXPECT_EQ(ctl.update(start + 700), kMotorMask);
+}
+
+TEST(Controller, CommandedPatternsAndSequenceGaps) {
+  Controller ctl(0);
+  Command c;
+  c.pattern = Pattern::kTest;
+  const uint8_t expected[4] = {kMotorLeft, kMotorCentre, kMotorRight, 0};
+  for (uint32_t step = 0; step < 4; ++step) {
+    c.seq = static_cast<uint8_t>(step);
+    feed(ctl, wire(c), step * kTestStepMs);  // repeated test packets keep the pattern's phase
+    EXPECT_EQ(ctl.mode(), Mode::kTest);
+    EXPECT_EQ(ctl.update(step * kTestStepMs), expected[step]) << "step " << step;
+  }
+  c.seq = 4;
+  c.pattern = Pattern::kFault;
+  c.motors = kMotorLeft;
+  feed(ctl, wire(c), 1000);
+  EXPECT_EQ(ctl.mode(), Mode::kCommandedFault);
+  EXPECT_EQ(ctl.update(1000), kMotorMask);
+  EXPECT_EQ(ctl.update(1000 + kFaultOnMs), 0);
+  c.seq = 8;  // 5, 6, 7 lost
+  c.pattern = Pattern::kNormal;
+  feed(ctl, wire(c), 1250);
+  EXPECT_EQ(ctl.update(1250), kMotorLeft);
+  EXPECT_EQ(ctl.stats().seq_gaps, 1u);
+  EXPECT_EQ(ctl.stats().watchdog_faults, 0u);
+  EXPECT_EQ(ctl.stats().packets_ok, 6u);
+}
+
+TEST(Patterns, FaultIsDistinctFromEveryNormalState) {
+  // Over one period the fault pattern turns all motors on and off together; a steady normal
+  // state never changes, so no normal command can look like the fault.
+  bool saw_on = false;
+  bool saw_off = false;
+  for (uint32_t t = 0; t < kFaultPeriodMs; ++t) {
+    const uint8_t o = pattern_outputs(Mode::kWatchdogFault, 0, t);
+    ASSERT_TRUE(o == 0 || o == kMotorMask);
+    saw_on |= o == kMotorMask;
+    saw_off |= o == 0;
+  }
+  EXPECT_TRUE(saw_on && saw_off);
+  for (uint8_t m = 0; m < 8; ++m) {
+    EXPECT_EQ(pattern_outputs(Mode::kNormal, m, 0), pattern_outputs(Mode::kNormal, m, 250));
+  }
+}
+
+}  // namespace
+}  // namespace glasses::haptic

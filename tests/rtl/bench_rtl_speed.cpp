@@ -1,0 +1,38 @@
+// SPDX-License-Identifier: Apache-2.0
+// Verilator speed of the stereo_top speed build (d64_9x7_fast): simulated clocks per second of
+// wall time for one 640x480 D64 frame on one core. Counter "cycles_per_s".
+#include <benchmark/benchmark.h>
+
+#include <opencv2/core.hpp>
+
+#include "glasses/rtl/dut.hpp"
+#include "glasses/rtl/harness.hpp"
+
+namespace {
+
+void BM_RtlFrame640x480D64(benchmark::State& state) {
+  auto dut = glasses::rtl::make_dut("d64_9x7_fast");
+  glasses::stereo::StereoConfig c;
+  c.width = 640;
+  c.height = 480;
+  c.disparities = 64;
+  cv::Mat left(480, 640, CV_8UC1), right(480, 640, CV_8UC1), disparity;
+  cv::randu(left, 0, 256);
+  cv::randu(right, 0, 256);
+  dut->reset(2);
+  std::uint64_t cycles = 0;
+  for (auto _ : state) {
+    const std::uint64_t c0 = dut->cycles();
+    glasses::rtl::run_frame(*dut, c, left, right, disparity);
+    cycles += dut->cycles() - c0;
+  }
+  state.counters["cycles_per_s"] =
+      benchmark::Counter(static_cast<double>(cycles), benchmark::Counter::kIsRate);
+  state.counters["cycles_per_frame"] =
+      static_cast<double>(cycles) / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_RtlFrame640x480D64)->Unit(benchmark::kMillisecond)->Iterations(2);
+
+}  // namespace
+
+BENCHMARK_MAIN();
