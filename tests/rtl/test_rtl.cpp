@@ -12,6 +12,7 @@
 #include <random>
 #include <string>
 
+#include "glasses/model/model.hpp"
 #include "glasses/rtl/dut.hpp"
 #include "glasses/rtl/harness.hpp"
 #include "glasses/rtl/rtl_engine.hpp"
@@ -250,11 +251,13 @@ TEST(RtlEngine, AgreesWithModelEngine) {
   synthetic_pair(72, 12, 32, 51, l, r);
   rtl->compute(l, r, d);
   rtl->compute(l, r, d);  // twice: the engine's design is reused
-  const FrameSpec f{l, r, o.config, -1, false, false};
-  auto dut = make_dut("d32_5x5");
-  const SessionReport rep = run_session(*dut, {f}, {0.0, 0.0, 1, ""});
-  ASSERT_TRUE(rep.ok()) << rep.first_error;
-  EXPECT_EQ(cv::countNonZero(d != rep.frames[0].words), 0);
+  // One Verilated instance per process here: Verilator 5.006 deadlocks in the destructor of a
+  // model when a second instance of the same model was destroyed before it.
+  glasses::model::register_model_engine();
+  auto model = stereo::make_engine("model", o);
+  cv::Mat expected;
+  model->compute(l, r, expected);
+  EXPECT_EQ(cv::countNonZero(d != expected), 0);
 }
 
 TEST(RtlEngine, RefusesUnbuiltParameters) {
