@@ -11,32 +11,20 @@
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 
+#include "cli_support.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int status = -1;
-  std::string output;  // stdout and stderr
-};
+using Result = glasses::test::CliResult;
 
 Result run(const std::string& args) {
-  const std::string cmd = fmt::format("{} {} 2>&1", GLASSES_BIN, args);
-  Result r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return r;
-  std::array<char, 512> buf{};
-  while (std::fgets(buf.data(), static_cast<int>(buf.size()), pipe) != nullptr)
-    r.output += buf.data();
-  const int raw = pclose(pipe);
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  return r;
+  return glasses::test::run_glasses(args);
 }
 
 int lines(const std::string& s) {
-  int n = 0;
-  for (char c : s) n += c == '\n';
-  return n;
+  return glasses::test::count_lines(s);
 }
 
 class StereoCli : public testing::Test {

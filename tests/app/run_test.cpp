@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_support.hpp"
 #include "glasses/calib/calibration.hpp"
 #include "glasses/ground/synthetic.hpp"
 
@@ -21,22 +22,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int status = -1;
-  std::string output;
-};
+using Result = glasses::test::CliResult;
 
 Result run(const std::string& args) {
-  const std::string cmd = fmt::format("{} {} 2>&1", GLASSES_BIN, args);
-  Result r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return r;
-  std::array<char, 512> buf{};
-  while (std::fgets(buf.data(), static_cast<int>(buf.size()), pipe) != nullptr)
-    r.output += buf.data();
-  const int raw = pclose(pipe);
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  return r;
+  return glasses::test::run_glasses(args);
 }
 
 std::vector<nlohmann::json> read_log(const fs::path& p) {
@@ -156,9 +145,7 @@ TEST_F(RunCli, BadInputsGiveOneLineAndStatusTwo) {
     const Result r = run(args);
     EXPECT_EQ(r.status, 2) << args << "\n" << r.output;
     EXPECT_NE(r.output.find(fragment), std::string::npos) << r.output;
-    int newlines = 0;
-    for (char c : r.output) newlines += c == '\n';
-    EXPECT_EQ(newlines, 1) << r.output;
+    EXPECT_EQ(glasses::test::count_lines(r.output), 1) << r.output;
   };
   refused(fmt::format("run --source disparity:{}/nope --calib {}", dir_.string(), calib_),
           "does not exist");
