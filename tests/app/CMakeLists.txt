@@ -12,3 +12,8 @@ if(GLASSES_DEV AND TARGET glasses)
   endforeach()
   target_link_libraries(run_test PRIVATE glasses_calib glasses_ground_synthetic nlohmann_json::nlohmann_json)
 endif()
+
+add_executable(frame_queue_test frame_queue_test.cpp)
+target_link_libraries(frame_queue_test PRIVATE glasses_app_core GTest::gtest_main Threads::Threads
+  glasses_warnings)
+gtest_discover_tests(frame_queue_test)

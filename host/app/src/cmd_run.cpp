@@ -178,9 +178,15 @@ int run_aid(const RunArgs& a) {
   std::array<int, 3> motor_frames{};
   std::string failure;
   try {
-    while (std::optional<Frame> item = queue.pop()) {
-      Frame& f = *item;
+    for (;;) {
+      // Wake at least every 50 ms so the haptic link repeats its state (a packet at least every
+      // 100 ms) even while the source gives no frames.
+      bool timed_out = false;
+      std::optional<Frame> item = queue.pop_for(std::chrono::milliseconds(50), timed_out);
       haptic->tick();
+      if (timed_out) continue;
+      if (!item) break;
+      Frame& f = *item;
       if (!f.error.empty()) {
         ++bad_frames;
         std::fprintf(stderr, "glasses run: %s (skipped)\n", f.error.c_str());

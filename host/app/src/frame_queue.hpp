@@ -44,6 +44,18 @@ class FrameQueue {
     return item;
   }
 
+  /// Like pop(), but gives up after `timeout`: then `timed_out` is set and nothing is returned.
+  template <typename Duration>
+  std::optional<T> pop_for(Duration timeout, bool& timed_out) {
+    std::unique_lock lock(mutex_);
+    timed_out = !ready_.wait_for(lock, timeout, [&] { return closed_ || !items_.empty(); });
+    if (timed_out || items_.empty()) return std::nullopt;
+    T item = std::move(items_.front());
+    items_.pop_front();
+    room_.notify_one();
+    return item;
+  }
+
   /// No more frames: pop() drains what is left, push() refuses.
   void close() {
     std::lock_guard lock(mutex_);
