@@ -10,7 +10,7 @@ PACKAGES=(
   libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libyaml-cpp-dev
   libusb-1.0-0-dev libserialport-dev libespeak-ng-dev libasound2-dev espeak-ng-data
   verilator iverilog yosys
-  python3
+  python3 clang-format git
   gcc-avr avr-libc binutils-avr
 )
 
