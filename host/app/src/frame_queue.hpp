@@ -37,11 +37,7 @@ class FrameQueue {
   std::optional<T> pop() {
     std::unique_lock lock(mutex_);
     ready_.wait(lock, [&] { return closed_ || !items_.empty(); });
-    if (items_.empty()) return std::nullopt;
-    T item = std::move(items_.front());
-    items_.pop_front();
-    room_.notify_one();
-    return item;
+    return take_front();
   }
 
   /// Like pop(), but gives up after `timeout`: then `timed_out` is set and nothing is returned.
@@ -49,11 +45,7 @@ class FrameQueue {
   std::optional<T> pop_for(Duration timeout, bool& timed_out) {
     std::unique_lock lock(mutex_);
     timed_out = !ready_.wait_for(lock, timeout, [&] { return closed_ || !items_.empty(); });
-    if (timed_out || items_.empty()) return std::nullopt;
-    T item = std::move(items_.front());
-    items_.pop_front();
-    room_.notify_one();
-    return item;
+    return timed_out ? std::nullopt : take_front();
   }
 
   /// No more frames: pop() drains what is left, push() refuses.
@@ -79,6 +71,15 @@ class FrameQueue {
   }
 
  private:
+  // Called with the lock held.
+  std::optional<T> take_front() {
+    if (items_.empty()) return std::nullopt;
+    T item = std::move(items_.front());
+    items_.pop_front();
+    room_.notify_one();
+    return item;
+  }
+
   const std::size_t capacity_;
   const bool drop_oldest_;
   mutable std::mutex mutex_;

@@ -277,11 +277,11 @@ void StereoModel::compute(const cv::Mat& left, const cv::Mat& right, cv::Mat& di
         if (xr < 0 || std::abs(s.right_winner[xr] - dstar) > c.lr_tolerance) valid = false;
       }
       // subpixel
-      s.words[x] =
-          !valid ? stereo::kInvalidDisparity
-                 : (dstar >= 1 && dstar <= nd - 2
-                        ? subpixel_value(dstar, nd, sx[dstar - 1], sx[dstar], sx[dstar + 1], c.fit)
-                        : subpixel_value(dstar, nd, 0, 0, 0, c.fit));
+      // subpixel_value() does not interpolate the winners 0 and D-1; their missing neighbours are
+      // passed as 0 and not read.
+      s.words[x] = valid ? subpixel_value(dstar, nd, dstar >= 1 ? sx[dstar - 1] : 0, sx[dstar],
+                                          dstar <= nd - 2 ? sx[dstar + 1] : 0, c.fit)
+                         : stereo::kInvalidDisparity;
     }
     std::copy(s.words.begin(), s.words.end(), s.out_ring[y % 3].begin());
     // median: row y-1 is complete once row y is in; the last row is flushed by the caller.
