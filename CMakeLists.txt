@@ -5,8 +5,8 @@ project(glasses VERSION 0.1.0 LANGUAGES C CXX)
 option(GLASSES_DEV "Development build: model, reference, sgbm and rtl engines, image/video I/O, simulator" ON)
 option(GLASSES_WERROR "Treat warnings in project code as errors" ON)
 option(GLASSES_TESTS "Build the tests and benchmarks" ON)
-# Off by default: the four Verilated builds take 15-20 minutes on two cores (make test-rtl).
-option(GLASSES_RTL "Verilate the RTL: the rtl engine and the RTL regression (development build)" OFF)
+# The Verilated builds (rtl engine, RTL regression in `make test`) add a few minutes to a clean build.
+option(GLASSES_RTL "Verilate the RTL: the rtl engine and the RTL regression (development build)" ON)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -23,14 +23,12 @@ build: configure
 test: build
 	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
-# The RTL regression: Verilated builds (15-20 minutes on two cores) in their own build folder.
-test-rtl: deps
-	@cmake -S . -B $(BUILD)-rtl -G Ninja -DCMAKE_BUILD_TYPE=Release -DGLASSES_RTL=ON $(CMAKE_FLAGS) >/dev/null
-	@cmake --build $(BUILD)-rtl -j $(JOBS)
-	@cd $(BUILD)-rtl && ctest --output-on-failure -R 'Rtl'
+# The RTL regression alone (it is also part of `make test`).
+test-rtl: build
+	@cd $(BUILD) && ctest --output-on-failure -R 'Rtl'
 
-bench-rtl: test-rtl
-	@$(BUILD)-rtl/bin/bench_rtl_speed
+bench-rtl: build
+	@$(BUILD)/bin/bench_rtl_speed
 
 demo: build
 	@bash scripts/demo.sh $(BUILD) $(DEMO_OUT)

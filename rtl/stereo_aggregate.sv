@@ -166,15 +166,20 @@ module stereo_aggregate
   end
 
 `ifndef SYNTHESIS
-  // No path value exceeds N + P2 (spec section 5: 9 bits suffice).
+  // No path value exceeds N + P2 (spec section 5: 9 bits suffice). Not in a frame's start step:
+  // what the stages compute then is dropped (and after reset the registers hold no pixel yet).
   logic [LW-1:0] bound;
   assign bound = LW'(NB) + LW'(cfg_i[C_P2 +: 8]);
   always_ff @(posedge clk_i) begin
-    if (en_i && pos_in_frame(pos_q, cfg_i[C_HEIGHT +: (YW-1)])) begin
+    if (en_i && !clr_i && pos_in_frame(pos_q, cfg_i[C_HEIGHT +: (YW-1)])) begin
       for (int d = 0; d < D; d++) begin
-        assert (la_d[d*LW +: LW] <= bound) else $error("path A overflow at d=%0d", d);
+        assert (la_d[d*LW +: LW] <= bound)
+          else $error("path A overflow at d=%0d, pixel (%0d, %0d)", d, pos_q[YW +: XW],
+                      $signed(pos_q[0 +: YW]));
         for (int r = 0; r < 3; r++) begin
-          assert (lbce_d[(r*D + d)*LW +: LW] <= bound) else $error("path %0d overflow", r);
+          assert (lbce_d[(r*D + d)*LW +: LW] <= bound)
+            else $error("path %0d overflow at d=%0d, pixel (%0d, %0d)", r, d, pos_q[YW +: XW],
+                        $signed(pos_q[0 +: YW]));
         end
       end
     end

@@ -132,8 +132,13 @@ module stereo_top
   assign set_eol_err = en && input_step && !start &&
                        (in_eol_i != ({1'b0, xs_q} + (XW+1)'(1) == {1'b0, cfg_q[C_WIDTH +: XW]}));
 
-  logic [CFGW-1:0] cfg;          // configuration of the step being taken
-  assign cfg = start ? regs_q : cfg_q;
+  // Image width of the step being taken: the new frame's register in its start step. Only the
+  // step sequencer uses it; the stages get cfg_q, the previous frame's configuration, in the start
+  // step: everything they compute in that step belongs to entries the step clears (clr_i = start
+  // tags them POS_NONE), so no output word depends on it, and the stages' logic then depends on
+  // registers only (a simulator need not re-evaluate it when the inputs change within a clock).
+  logic [XW-1:0] step_width;
+  assign step_width = start ? regs_q[C_WIDTH +: XW] : cfg_q[C_WIDTH +: XW];
   logic [PW-1:0] step_pos;
   assign step_pos = start ? {1'b1, XW'(0), YW'(0)} : {1'b1, xs_q, ys_q};
 
@@ -153,7 +158,7 @@ module stereo_top
       end else begin
         run_q <= 1'b1;
       end
-      if ({1'b0, step_pos[YW +: XW]} + (XW+1)'(1) == {1'b0, cfg[C_WIDTH +: XW]}) begin
+      if ({1'b0, step_pos[YW +: XW]} + (XW+1)'(1) == {1'b0, step_width}) begin
         xs_q <= '0;
         ys_q <= $signed(step_pos[0 +: YW]) + YW'(1);
       end else begin
@@ -175,9 +180,9 @@ module stereo_top
   logic [WW-1:0] word_p, word_m;
 
   stereo_census #(.MAX_W(MAX_W), .CWIN(CWIN), .CHIN(CHIN)) u_census (
-    .clk_i, .en_i(en), .clr_i(start), .cfg_i(cfg), .xs_i(step_pos[YW +: XW]),
+    .clk_i, .en_i(en), .clr_i(start), .cfg_i(cfg_q), .xs_i(step_pos[YW +: XW]),
     .pix_l_i(take ? in_left_i : 8'd0), .pix_r_i(take ? in_right_i : 8'd0),
-    .pos_i(pos_back(step_pos, RY, RX + 2, cfg[C_WIDTH +: XW])),
+    .pos_i(pos_back(step_pos, RY, RX + 2, step_width)),
     .code_l_o(code_l), .code_r_o(code_r), .edge_o(edge_c), .pos_o(pos_c)
   );
 
@@ -187,22 +192,22 @@ module stereo_top
   );
 
   stereo_aggregate #(.MAX_W(MAX_W), .D(D), .NB(NB)) u_aggregate (
-    .clk_i, .en_i(en), .clr_i(start), .cfg_i(cfg), .cost_i(cost), .edge_i(edge_k),
+    .clk_i, .en_i(en), .clr_i(start), .cfg_i(cfg_q), .cost_i(cost), .edge_i(edge_k),
     .pos_i(pos_k), .sum_o(sum), .pos_o(pos_a)
   );
 
   stereo_select #(.D(D)) u_select (
-    .clk_i, .en_i(en), .clr_i(start), .cfg_i(cfg), .sum_i(sum), .pos_i(pos_a),
+    .clk_i, .en_i(en), .clr_i(start), .cfg_i(cfg_q), .sum_i(sum), .pos_i(pos_a),
     .dstar_o(dstar), .valid_o(sel_valid), .sm_o(sm), .s0_o(s0), .sp_o(sp), .pos_o(pos_s)
   );
 
   stereo_subpixel #(.D(D)) u_subpixel (
-    .clk_i, .en_i(en), .clr_i(start), .cfg_i(cfg), .dstar_i(dstar), .valid_i(sel_valid),
+    .clk_i, .en_i(en), .clr_i(start), .cfg_i(cfg_q), .dstar_i(dstar), .valid_i(sel_valid),
     .sm_i(sm), .s0_i(s0), .sp_i(sp), .pos_i(pos_s), .word_o(word_p), .pos_o(pos_p)
   );
 
   stereo_median #(.MAX_W(MAX_W)) u_median (
-    .clk_i, .en_i(en), .clr_i(start), .cfg_i(cfg), .word_i(word_p), .pos_i(pos_p),
+    .clk_i, .en_i(en), .clr_i(start), .cfg_i(cfg_q), .word_i(word_p), .pos_i(pos_p),
     .word_o(word_m), .pos_o(pos_m)
   );
 

@@ -1,8 +1,14 @@
 # SPDX-License-Identifier: Apache-2.0
 # Verilated builds of rtl/stereo_top.sv, the cycle-accurate harness and the "rtl" engine.
-# Regression builds keep assertions and FST tracing (d32_5x5 also line coverage); the speed build
-# is -O3 --x-assign fast --x-initial fast --noassert with OPT_FAST=-O2. One thread each.
-find_package(verilator REQUIRED HINTS $ENV{VERILATOR_ROOT})
+# Regression builds keep assertions and FST tracing (d32_5x5 also line coverage) and are compiled
+# without optimisation: the generated C++ is large (D128: 44 MB) and the regression runs only a few
+# million clocks, so -O0 builds in a third of the time of -O1 and still runs the whole regression in
+# well under a minute. The speed build is -O3 --x-assign fast --x-initial fast --noassert with
+# OPT_FAST=-O2 (its once-only construction code OPT_SLOW=-O0). One thread each.
+find_package(verilator HINTS $ENV{VERILATOR_ROOT})
+if(NOT verilator_FOUND)
+  message(FATAL_ERROR "verilator not found: run scripts/deps.sh, or configure with -DGLASSES_RTL=OFF")
+endif()
 
 set(GLASSES_RTL_DIR ${PROJECT_SOURCE_DIR}/rtl)
 set(GLASSES_RTL_SOURCES
@@ -35,13 +41,13 @@ function(glasses_verilate name d cw ch)
   set(GLASSES_RTL_INCLUDES ${GLASSES_RTL_INCLUDES} ${dir} PARENT_SCOPE)
 endfunction()
 
-glasses_verilate(d32_5x5 32 5 5 TRACE_FST OPT_FAST -O1
+glasses_verilate(d32_5x5 32 5 5 TRACE_FST OPT_FAST -O0 OPT_SLOW -O0
   VERILATOR_ARGS ${GLASSES_RTL_CHECK} --coverage-line ${GLASSES_RTL_SIZE} -GD=32 -GCWIN=5 -GCHIN=5)
-glasses_verilate(d64_9x7 64 9 7 TRACE_FST OPT_FAST -O1
+glasses_verilate(d64_9x7 64 9 7 TRACE_FST OPT_FAST -O0 OPT_SLOW -O0
   VERILATOR_ARGS ${GLASSES_RTL_CHECK} ${GLASSES_RTL_SIZE} -GD=64 -GCWIN=9 -GCHIN=7)
-glasses_verilate(d128_9x7 128 9 7 TRACE_FST OPT_FAST -O1
+glasses_verilate(d128_9x7 128 9 7 TRACE_FST OPT_FAST -O0 OPT_SLOW -O0
   VERILATOR_ARGS ${GLASSES_RTL_CHECK} ${GLASSES_RTL_SIZE} -GD=128 -GCWIN=9 -GCHIN=7)
-glasses_verilate(d64_9x7_fast 64 9 7 OPT_FAST -O2
+glasses_verilate(d64_9x7_fast 64 9 7 OPT_FAST -O2 OPT_SLOW -O0
   VERILATOR_ARGS -O3 --x-assign fast --x-initial fast --noassert -Wno-fatal ${GLASSES_RTL_SIZE}
   -GD=64 -GCWIN=9 -GCHIN=7)
 # The coverage runtime is needed once any model has coverage points.

@@ -74,8 +74,14 @@ TEST(GroundDetector, FlatGroundMatchesNominalLine) {
   EXPECT_FALSE(r.rotated);
   EXPECT_NEAR(r.roll_deg, 0.0, 0.5);
   EXPECT_NEAR(r.height_m, g.height_m, 0.05);
-  const Counts c = count(map.labels, {0, map.region_top, g.width, g.height - map.region_top});
-  EXPECT_GT(c.ground, 0.99 * g.width * (g.height - map.region_top));
+  // Left of column 16 lies the left-border band (the ground's disparity + margin): kUnknown.
+  constexpr int kBand = 16;
+  const int rows = g.height - map.region_top;
+  const Counts c = count(map.labels, {kBand, map.region_top, g.width - kBand, rows});
+  EXPECT_GT(c.ground, 0.99 * (g.width - kBand) * rows);
+  const Counts band = count(map.labels, {0, map.region_top, kBand, rows});
+  EXPECT_EQ(band.obstacle + band.drop, 0);
+  EXPECT_GT(band.unknown, kBand * rows / 2);
   const Counts top = count(map.labels, {0, 0, g.width, map.region_top});
   EXPECT_EQ(top.outside, g.width * map.region_top);
   // Depth of the bottom centre pixel: Z = f B / d.

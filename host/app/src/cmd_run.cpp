@@ -9,32 +9,25 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
-#include <filesystem>
 #include <fstream>
 #include <memory>
-#include <nlohmann/json.hpp>
-#include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 #include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "aid.hpp"
 #include "annotate.hpp"
-#include "colorize.hpp"
 #include "commands.hpp"
 #include "frame_queue.hpp"
 #include "frame_source.hpp"
 #include "glasses/calib/calibration.hpp"
 #include "glasses/calib/dev.hpp"
-#include "glasses/calib/rect_build.hpp"
 #include "glasses/feedback/audio.hpp"
-#include "glasses/feedback/feedback.hpp"
 #include "glasses/feedback/haptic_link.hpp"
-#include "glasses/ground/detector.hpp"
-#include "glasses/stereo/engine.hpp"
 #include "glasses/stereo/error.hpp"
 #include "run_config.hpp"
+#include "video_out.hpp"
 
 namespace glasses::app {
 namespace {
@@ -57,84 +50,36 @@ struct RunArgs {
   bool realtime = false;
 };
 
-/// Writes the annotated video to a temporary file and moves it into place when complete.
-class VideoOut {
- public:
-  explicit VideoOut(std::string path) : path_(std::move(path)) {
-    const std::filesystem::path p(path_);
-    temp_ = (p.parent_path() / (p.stem().string() + ".partial" + p.extension().string())).string();
-  }
-  ~VideoOut() {
-    if (writer_.isOpened()) {
-      writer_.release();
-      std::error_code ec;
-      std::filesystem::remove(temp_, ec);
-    }
-  }
-  void write(const cv::Mat& frame, double fps) {
-    if (!writer_.isOpened()) {
-      const std::string ext = std::filesystem::path(path_).extension().string();
-      const int fourcc = ext == ".avi" ? cv::VideoWriter::fourcc('M', 'J', 'P', 'G')
-                                       : cv::VideoWriter::fourcc('m', 'p', '4', 'v');
-      if (!writer_.open(temp_, fourcc, fps, frame.size(), true)) {
-        throw Error(fmt::format("--video '{}' cannot be written (try a .avi file)", path_));
-      }
-    }
-    writer_.write(frame);
-  }
-  void finish() {
-    if (!writer_.isOpened()) return;
-    writer_.release();
-    std::error_code ec;
-    std::filesystem::rename(temp_, path_, ec);
-    if (ec) throw Error(fmt::format("cannot move the video into '{}'", path_));
-  }
-
- private:
-  std::string path_, temp_;
-  cv::VideoWriter writer_;
-};
-
-ground::CameraGeometry geometry_from(const calib::RectifiedGeometry& g) {
-  ground::CameraGeometry c;
-  c.focal_px = g.f;
-  c.cx = g.cx;
-  c.cy = g.cy;
-  c.baseline_m = g.baseline_m;
-  c.height_m = g.mount_height_m;
-  c.tilt_rad = g.mount_tilt_deg * CV_PI / 180.0;
-  c.width = g.width;
-  c.height = g.height;
-  return c;
-}
-
 int run_aid(const RunArgs& a) {
   RunConfig config;
   if (!a.config.empty()) load_run_config(a.config, config);
   if (a.threads < 1) throw Error(fmt::format("--threads must be >= 1, not {}", a.threads));
-  const calib::StereoCalibration calibration = calib::load_calibration_or_rectify(a.calib);
-  const calib::RectifiedGeometry rg = calibration.geometry();
-  const ground::CameraGeometry geometry = geometry_from(rg);
-  geometry.validate();
-
+  std::optional<calib::StereoCalibration> calibration;
+  if (!a.calib.empty()) calibration = calib::load_calibration_or_rectify(a.calib);
   std::unique_ptr<FrameSource> source = open_frame_source(a.source, config.fps);
+  if (!calibration) {
+    calibration = source->calibration();
+    if (!calibration) {
+      throw Error(
+          fmt::format("--calib is required for --source '{}' (only sim: sources bring "
+                      "their rig's calibration)",
+                      a.source));
+    }
+  }
+  const calib::RectifiedGeometry rg = calibration->geometry();
+  geometry_from(rg).validate();
   const cv::Size size = source->size();
   if (size.width != rg.width || size.height != rg.height) {
     throw Error(fmt::format("the source gives {}x{} frames but the calibration is for {}x{}",
                             size.width, size.height, rg.width, rg.height));
   }
-  std::unique_ptr<stereo::Engine> engine;
-  if (source->stereo()) {
-    stereo::EngineOptions o;
-    o.config = config.stereo;
-    o.config.width = size.width;
-    o.config.height = size.height;
-    o.threads = a.threads;
-    o.rect = std::make_shared<const stereo::RectTable>(calib::build_rect_table(calibration, 4));
-    engine = stereo::make_engine(a.engine, o);
-  }
-  ground::GroundDetector detector(geometry, config.ground);
-  feedback::Feedback feedback(config.feedback);
+  AidOptions options;
+  options.engine = a.engine;
+  options.threads = a.threads;
+  options.stereo = source->stereo();
+  // A sim: source's own calibration describes pairs that are rendered rectified.
+  options.rectified = a.calib.empty() && source->rectified();
+  Aid aid(config, *calibration, options);
   std::unique_ptr<feedback::AudioOutput> audio =
       feedback::make_audio_output(a.audio, config.feedback.voice);
   std::unique_ptr<feedback::HapticLink> haptic = feedback::make_haptic_link(a.haptic);
@@ -151,6 +96,7 @@ int run_aid(const RunArgs& a) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
 
+  const double fps = source->fps().value_or(config.fps);
   FrameQueue<Frame> queue(static_cast<std::size_t>(config.queue_frames),
                           source->live() || a.realtime);
   std::thread producer([&] {
@@ -170,8 +116,7 @@ int run_aid(const RunArgs& a) {
     queue.close();
   });
 
-  ground::ObstacleMap map;
-  cv::Mat disparity, picture, annotated;
+  cv::Mat picture, annotated;
   std::size_t bad_frames = 0;
   int processed = 0;
   std::vector<double> latencies;
@@ -192,13 +137,9 @@ int run_aid(const RunArgs& a) {
         std::fprintf(stderr, "glasses run: %s (skipped)\n", f.error.c_str());
         continue;
       }
-      const cv::Mat* words = &f.disparity;
-      if (engine) {
-        engine->compute(f.left, f.right, disparity);
-        words = &disparity;
-      }
-      const ground::GroundResult& g = detector.process(*words, map);
-      const feedback::Decision d = feedback.update(map, f.t_ms);
+      const AidStep& step = aid.has_engine() ? aid.process_stereo(f.left, f.right, f.t_ms)
+                                             : aid.process_disparity(f.disparity, f.t_ms);
+      const feedback::Decision& d = step.decision;
       haptic->send(d.motors);
       if (d.speech) audio->say(*d.speech);
       const double latency = now_ms() - f.arrival_ms;
@@ -206,40 +147,17 @@ int run_aid(const RunArgs& a) {
       for (std::size_t i = 0; i < 3; ++i) motor_frames[i] += d.motors[i] ? 1 : 0;
       ++processed;
       if (log.is_open()) {
-        nlohmann::ordered_json j;
-        j["frame"] = f.index;
-        j["t_ms"] = f.t_ms;
-        j["ground"] = {{"found", g.found},
-                       {"a", g.a},
-                       {"b", g.b},
-                       {"roll_deg", g.roll_deg},
-                       {"source", ground::to_string(g.source)},
-                       {"inliers", g.inlier_ratio}};
-        j["motors"] = {{"left", d.motors[0]}, {"center", d.motors[1]}, {"right", d.motors[2]}};
-        j["center_distance_m"] = d.center_distance_m ? nlohmann::ordered_json(*d.center_distance_m)
-                                                     : nlohmann::ordered_json(nullptr);
-        j["speech"] =
-            d.speech ? nlohmann::ordered_json(*d.speech) : nlohmann::ordered_json(nullptr);
-        j["latency_ms"] = latency;
-        j["dropped"] = queue.dropped() + bad_frames;
-        j["file"] = f.name;
-        log << j.dump() << '\n';
-        log.flush();
+        write_log_line(log, f.index, f.t_ms, step, latency, queue.dropped() + bad_frames, f.name);
       }
       if (video) {
-        if (engine) {
-          picture = f.left;
-        } else {
-          picture = colorize_disparity(*words, config.stereo.disparities,
-                                       std::nullopt)(cv::Rect(0, 0, words->cols, words->rows));
-        }
+        aid.picture(f.left, picture);
         Annotation an;
         an.motors = d.motors;
         an.center_distance_m = d.center_distance_m;
-        an.roll_deg = g.roll_deg;
-        an.ground_source = ground::to_string(g.source);
-        annotate_frame(picture, map, config.feedback, an, annotated);
-        video->write(annotated, config.fps);
+        an.roll_deg = step.ground->roll_deg;
+        an.ground_source = ground::to_string(step.ground->source);
+        annotate_frame(picture, aid.map(), config.feedback, an, annotated);
+        video->write(annotated, fps);
       }
     }
   } catch (const std::exception& e) {
@@ -273,9 +191,10 @@ int run_aid(const RunArgs& a) {
 void add_run_command(CLI::App& parent, CommandRunner& run) {
   auto args = std::make_shared<RunArgs>();
   CLI::App* cmd = parent.add_subcommand("run", "run the aid: ground, obstacles, motors and speech");
-  cmd->add_option("--source", args->source, "disparity:DIR, stereo:DIR or camera:L[,R]")
+  cmd->add_option("--source", args->source, "disparity:DIR, stereo:DIR, camera:L[,R] or sim:FILE")
       ->required();
-  cmd->add_option("--calib", args->calib, "stereo calibration with the rig's mounting")->required();
+  cmd->add_option("--calib", args->calib,
+                  "stereo calibration with the rig's mounting (optional for sim: sources)");
   cmd->add_option("--engine", args->engine, "stereo engine for stereo sources")
       ->capture_default_str();
   cmd->add_option("--threads", args->threads, "engine threads")->capture_default_str();

@@ -18,5 +18,7 @@ inline constexpr int kExitBadInput = 2;
 void add_stereo_command(CLI::App& parent, CommandRunner& run);
 void add_calib_command(CLI::App& parent, CommandRunner& run);
 void add_run_command(CLI::App& parent, CommandRunner& run);
+/// `glasses sim` (development build with the simulator: GLASSES_HAVE_SIM_SCENE).
+void add_sim_command(CLI::App& parent, CommandRunner& run);
 
 }  // namespace glasses::app

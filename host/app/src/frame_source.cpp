@@ -12,6 +12,9 @@
 #include <vector>
 
 #include "glasses/stereo/error.hpp"
+#ifdef GLASSES_HAVE_SIM
+#include "glasses/sim/scene.hpp"
+#endif
 
 namespace glasses::app {
 namespace fs = std::filesystem;
@@ -202,6 +205,43 @@ class CameraSource final : public FrameSource {
   std::int64_t start_ = 0;
 };
 
+#ifdef GLASSES_HAVE_SIM
+/// The simulator: frame i of the scenario rendered on demand (the producer thread of `glasses
+/// run`).
+class SimSource final : public FrameSource {
+ public:
+  explicit SimSource(const std::string& file) : renderer_(sim::load_scenario(file)) {
+    if (renderer_.frame_count() <= 0) throw Error(fmt::format("scenario '{}' has no frames", file));
+  }
+  bool next(Frame& f) override {
+    if (pos_ >= renderer_.frame_count()) return false;
+    renderer_.render(pos_, frame_);
+    f = Frame{};
+    f.index = pos_;
+    f.t_ms = 1000.0 * frame_.truth.t_s;
+    f.name = fmt::format("{} frame {}", renderer_.name(), pos_);
+    // The queue owns its frames: copies, so that the renderer can reuse its buffers.
+    f.left = frame_.left.clone();
+    f.right = frame_.right.clone();
+    ++pos_;
+    return true;
+  }
+  bool live() const override { return false; }
+  bool stereo() const override { return true; }
+  cv::Size size() const override { return renderer_.size(); }
+  std::optional<calib::StereoCalibration> calibration() const override {
+    return renderer_.calibration();
+  }
+  std::optional<double> fps() const override { return renderer_.fps(); }
+  bool rectified() const override { return true; }
+
+ private:
+  sim::Renderer renderer_;
+  sim::SimFrame frame_;
+  int pos_ = 0;
+};
+#endif
+
 }  // namespace
 
 std::unique_ptr<FrameSource> open_frame_source(const std::string& spec, double fps) {
@@ -209,8 +249,8 @@ std::unique_ptr<FrameSource> open_frame_source(const std::string& spec, double f
   const std::string kind = spec.substr(0, colon);
   const std::string arg = colon == std::string::npos ? std::string() : spec.substr(colon + 1);
   if (colon == std::string::npos || arg.empty()) {
-    throw Error(
-        fmt::format("--source '{}' must be disparity:DIR, stereo:DIR or camera:L[,R]", spec));
+    throw Error(fmt::format(
+        "--source '{}' must be disparity:DIR, stereo:DIR, camera:L[,R] or sim:FILE", spec));
   }
   if (kind == "disparity") return std::make_unique<DisparityDirSource>(arg, fps);
   if (kind == "stereo") return std::make_unique<StereoDirSource>(arg, fps);
@@ -219,7 +259,10 @@ std::unique_ptr<FrameSource> open_frame_source(const std::string& spec, double f
     return std::make_unique<CameraSource>(arg.substr(0, comma),
                                           comma == std::string::npos ? "" : arg.substr(comma + 1));
   }
-  throw Error(fmt::format("--source kind '{}' is unknown (disparity, stereo, camera)", kind));
+#ifdef GLASSES_HAVE_SIM
+  if (kind == "sim") return std::make_unique<SimSource>(arg);
+#endif
+  throw Error(fmt::format("--source kind '{}' is unknown (disparity, stereo, camera, sim)", kind));
 }
 
 }  // namespace glasses::app

@@ -1,12 +1,15 @@
 // SPDX-License-Identifier: Apache-2.0
-// Where `glasses run` gets its frames: a folder of disparity PNGs, a folder of stereo pairs, or
-// live cameras (OpenCV videoio). Sources that need image files or videoio are part of the app's
-// replay part (development build).
+// Where `glasses run` gets its frames: a folder of disparity PNGs, a folder of stereo pairs, live
+// cameras (OpenCV videoio) or the simulator (a scenario file rendered frame by frame). Sources that
+// need image files, videoio or the simulator are part of the app's development build.
 #pragma once
 
 #include <memory>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
+
+#include "glasses/calib/calibration.hpp"
 
 namespace glasses::app {
 
@@ -31,11 +34,20 @@ class FrameSource {
   /// Whether frames carry a stereo pair (true) or disparity (false).
   [[nodiscard]] virtual bool stereo() const = 0;
   [[nodiscard]] virtual cv::Size size() const = 0;
+  /// The rig's calibration when the source knows it (simulator), so that --calib is optional.
+  [[nodiscard]] virtual std::optional<calib::StereoCalibration> calibration() const {
+    return std::nullopt;
+  }
+  /// The source's own frame rate (simulator), else the configured one is used.
+  [[nodiscard]] virtual std::optional<double> fps() const { return std::nullopt; }
+  /// Whether the pairs are already rectified (the engine then needs no rectification table).
+  [[nodiscard]] virtual bool rectified() const { return false; }
 };
 
-/// "disparity:DIR", "stereo:DIR" (DIR/left/*.png + DIR/right/*.png, matched by name) or
+/// "disparity:DIR", "stereo:DIR" (DIR/left/*.png + DIR/right/*.png, matched by name),
 /// "camera:L[,R]" (two UVC cameras, or one side-by-side stereo camera when only L is given; L and R
-/// are device numbers or paths). Throws glasses::Error with one line on a bad spec, a missing or
+/// are device numbers or paths) or "sim:FILE" (a scenario file rendered by the simulator at its own
+/// frame rate; `fps` is not used). Throws glasses::Error with one line on a bad spec, a missing or
 /// empty folder, or a camera that cannot be opened.
 std::unique_ptr<FrameSource> open_frame_source(const std::string& spec, double fps);
 

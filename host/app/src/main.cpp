@@ -35,6 +35,9 @@ int main(int argc, char** argv) {
   glasses::app::add_stereo_command(app, run);
   glasses::app::add_calib_command(app, run);
   glasses::app::add_run_command(app, run);
+#ifdef GLASSES_HAVE_SIM_SCENE
+  glasses::app::add_sim_command(app, run);
+#endif
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

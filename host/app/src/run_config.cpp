@@ -154,6 +154,9 @@ const std::map<std::string, Setter>& setters() {
     m["ground.obstacle.invalid_block_px"] = GLASSES_FIELD(ground.obstacle.invalid_block_px);
     m["ground.obstacle.invalid_block_fraction"] =
         GLASSES_FIELD(ground.obstacle.invalid_block_fraction);
+    m["ground.obstacle.left_border_margin_px"] =
+        GLASSES_FIELD(ground.obstacle.left_border_margin_px);
+    m["ground.obstacle.speckle_radius_px"] = GLASSES_FIELD(ground.obstacle.speckle_radius_px);
     // feedback: its own key table
     for (std::string_view k : feedback::FeedbackConfig::keys()) {
       const std::string key(k);

@@ -89,6 +89,8 @@ std::optional<ConfigIssue> GroundConfig::validate() const {
   c.range("obstacle.near_field_m", obstacle.near_field_m, 0, 1000, true, false);
   c.closed("obstacle.invalid_block_px", obstacle.invalid_block_px, 4, 256);
   c.range("obstacle.invalid_block_fraction", obstacle.invalid_block_fraction, 0, 1, true, false);
+  c.closed("obstacle.left_border_margin_px", obstacle.left_border_margin_px, -1, 256);
+  c.closed("obstacle.speckle_radius_px", obstacle.speckle_radius_px, 0, 16);
   return c.issue;
 }
 
@@ -258,7 +260,7 @@ const GroundResult& GroundDetector::process(const cv::Mat& disparity, ObstacleMa
   r.b = line.b;
 
   // 4. Obstacle map.
-  mapper_.build(*work_, region_top_, line, r.height_m, config_.obstacle, map);
+  mapper_.build(*work_, region_top_, line, r.height_m, config_.obstacle, map, applied);
   map.rotated = r.rotated;
   map.roll_rad = applied;
   map.labels.copyTo(prev_labels_);

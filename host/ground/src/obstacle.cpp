@@ -22,8 +22,71 @@ ObstacleMapper::ObstacleMapper(const CameraGeometry& g, int max_word) : geometry
   invalid_label_.assign(g.width, 0);
 }
 
+namespace {
+
+/// Binary erosion (all) or dilation (any) of rows [0, rows) of a w-wide 0/1 mask with a
+/// (2r+1) x (2r+1) square, separably: a horizontal then a vertical run over 2r+1 pixels. Pixels
+/// outside the mask count as set for the erosion (the image border does not erode) and unset for
+/// the dilation.
+void morph(const std::uint8_t* in, std::uint8_t* tmp, std::uint8_t* out, int w, int rows, int r,
+           bool erode) {
+  const int need = erode ? 2 * r + 1 : 1;
+  for (int v = 0; v < rows; ++v) {
+    const std::uint8_t* a = in + static_cast<std::ptrdiff_t>(v) * w;
+    std::uint8_t* t = tmp + static_cast<std::ptrdiff_t>(v) * w;
+    int count = 0;  // set pixels in [u - r, u + r], outside pixels counted as `erode`
+    for (int u = -r; u <= r; ++u) count += (u < 0 || u >= w) ? erode : a[u];
+    for (int u = 0; u < w; ++u) {
+      t[u] = count >= need;
+      const int leave = u - r, enter = u + r + 1;
+      count -= (leave < 0) ? erode : a[leave];
+      count += (enter >= w) ? erode : a[enter];
+    }
+  }
+  for (int u = 0; u < w; ++u) {
+    int count = 0;
+    auto at = [&](int v) -> int { return (v < 0 || v >= rows) ? erode : tmp[v * w + u]; };
+    for (int v = -r; v <= r; ++v) count += at(v);
+    for (int v = 0; v < rows; ++v) {
+      out[v * w + u] = count >= need;
+      count += at(v + r + 1) - at(v - r);
+    }
+  }
+}
+
+}  // namespace
+
+void ObstacleMapper::remove_speckles(ObstacleMap& map, int region_top, int r) {
+  const int w = geometry_.width, h = geometry_.height, rows = h - region_top;
+  if (rows <= 0) return;
+  const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(rows);
+  hazard_.resize(n);  // no-op after the first frame
+  row_run_.resize(n);
+  eroded_.resize(n);
+  constexpr auto kObs = static_cast<std::uint8_t>(Label::kObstacle);
+  constexpr auto kDrop = static_cast<std::uint8_t>(Label::kDropOff);
+  constexpr auto kUnk = static_cast<std::uint8_t>(Label::kUnknown);
+  for (int v = 0; v < rows; ++v) {
+    const std::uint8_t* l = map.labels.ptr<std::uint8_t>(region_top + v);
+    std::uint8_t* m = hazard_.data() + static_cast<std::ptrdiff_t>(v) * w;
+    for (int u = 0; u < w; ++u) m[u] = (l[u] == kObs) | (l[u] == kDrop);
+  }
+  morph(hazard_.data(), row_run_.data(), eroded_.data(), w, rows, r, true);
+  // The opening: the dilation of the erosion (hazard_ is free again: the labels still hold it).
+  morph(eroded_.data(), hazard_.data(), row_run_.data(), w, rows, r, false);
+  for (int v = 0; v < rows; ++v) {
+    std::uint8_t* l = map.labels.ptr<std::uint8_t>(region_top + v);
+    const std::uint8_t* o = row_run_.data() + static_cast<std::ptrdiff_t>(v) * w;
+    for (int u = 0; u < w; ++u) {
+      const bool hazard = (l[u] == kObs) | (l[u] == kDrop);
+      if (hazard && !o[u]) l[u] = kUnk;
+    }
+  }
+}
+
 void ObstacleMapper::build(const cv::Mat& disp, int region_top, const GroundLine& line,
-                           double height_m, const ObstacleConfig& cfg, ObstacleMap& map) {
+                           double height_m, const ObstacleConfig& cfg, ObstacleMap& map,
+                           double roll_rad) {
   const int w = geometry_.width, h = geometry_.height;
   if (disp.type() != CV_16UC1 || disp.cols != w || disp.rows != h) {
     throw Error("obstacle map: disparity must be CV_16UC1 of the geometry's size");
@@ -104,6 +167,23 @@ void ObstacleMapper::build(const cv::Mat& disp, int region_top, const GroundLine
       out[u] = l;
     }
   }
+
+  if (cfg.left_border_margin_px >= 0) {
+    // Pixel (u, v) of this frame comes from input column sx = cx + c (u - cx) - s (v - cy)
+    // (rotate_disparity); it lies in the band when sx < band(v), i.e. u < u_end(v).
+    const double c = std::cos(roll_rad), s = std::sin(roll_rad);
+    const double cx = geometry_.cx, cy = geometry_.cy;
+    for (int v = region_top; v < h; ++v) {
+      const double band = (std::max(obstacle_word_[v], 0) + 7) / 8 + cfg.left_border_margin_px;
+      const double u_end = cx + (band - cx + s * (v - cy)) / c;
+      const int end = static_cast<int>(std::clamp(std::ceil(u_end), 0.0, static_cast<double>(w)));
+      std::uint8_t* out = map.labels.ptr<std::uint8_t>(v);
+      for (int u = 0; u < end; ++u) {
+        if (out[u] != kOut) out[u] = kUnk;
+      }
+    }
+  }
+  if (cfg.speckle_radius_px > 0) remove_speckles(map, region_top, cfg.speckle_radius_px);
 
   if (cfg.depth) {
     map.depth_m.create(h, w, CV_32FC1);

@@ -19,6 +19,15 @@ struct ObstacleConfig {
   int invalid_block_px = 16;  ///< block size of the near-field invalid-area test
   double invalid_block_fraction = 0.5;  ///< invalid share of a block that makes its holes obstacles
   bool depth = true;                    ///< fill ObstacleMap::depth_m (analysed region; 0 above)
+  /// Left border: at column u a matcher can only find disparities <= u (the match u - d must lie
+  /// in the right image), so where u < (the row's obstacle threshold in pixels) + this margin the
+  /// disparity cannot tell an obstacle from the ground: such pixels become kUnknown. The margin
+  /// covers the matching window reaching past the right image's border. < 0: off.
+  int left_border_margin_px = 4;
+  /// Speckle filter: a morphological opening of the hazard mask (kObstacle and kDropOff) with a
+  /// (2r+1) x (2r+1) square; hazard pixels it removes (isolated stereo errors, blobs thinner than
+  /// 2r+1 pixels) become kUnknown. 0: off.
+  int speckle_radius_px = 2;
 };
 
 class ObstacleMapper {
@@ -27,8 +36,10 @@ class ObstacleMapper {
 
   /// Labels rows >= region_top of `disparity` (the compensated frame) against the line; height_m is
   /// the camera height used to turn the tolerances in metres into disparity thresholds per row.
+  /// roll_rad: the rotation that turned the input frame into `disparity` (rotate_disparity about
+  /// the principal point; 0 = not rotated), for the left-border band of the input.
   void build(const cv::Mat& disparity, int region_top, const GroundLine& line, double height_m,
-             const ObstacleConfig& cfg, ObstacleMap& map);
+             const ObstacleConfig& cfg, ObstacleMap& map, double roll_rad = 0.0);
 
   /// Per-row thresholds of the last build (words): obstacle if w > obstacle_word, drop-off if
   /// w < dropoff_word.
@@ -37,10 +48,13 @@ class ObstacleMapper {
   int near_field_top() const { return near_top_; }
 
  private:
+  void remove_speckles(ObstacleMap& map, int region_top, int radius);
+
   CameraGeometry geometry_;
   std::vector<float> depth_lut_;
   std::vector<int> obstacle_word_, dropoff_word_;
   std::vector<std::uint8_t> invalid_label_;
+  std::vector<std::uint8_t> hazard_, row_run_, eroded_;  // speckle filter buffers (w * h)
   int near_top_ = 0;
 };
 

@@ -1,0 +1,175 @@
+// SPDX-License-Identifier: Apache-2.0
+// End-to-end scoring of the aid on simulated scenarios (docs/simulator.md, "Evaluation"): what the
+// aid did in each frame (obstacle map, motors, speech, disparity) against the renderer's exact
+// truth (labels, object ids, FrameTruth). ScenarioEvaluator::add is allocation-free after the first
+// frames (its per-frame records are reserved for the scenario's frame count).
+#pragma once
+
+#include <array>
+#include <cstdio>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "glasses/feedback/feedback.hpp"
+#include "glasses/feedback/speech_policy.hpp"
+#include "glasses/ground/detector.hpp"
+#include "glasses/sim/scene.hpp"
+
+namespace glasses::eval {
+
+/// hits of total; value() is NaN when total is 0.
+struct Rate {
+  long hits = 0;
+  long total = 0;
+  [[nodiscard]] double value() const;
+  void add(bool hit) { hits += hit ? 1 : 0, ++total; }
+  Rate& operator+=(const Rate& o) { return hits += o.hits, total += o.total, *this; }
+};
+
+struct Confusion {
+  long tp = 0, fp = 0, fn = 0, tn = 0;
+  [[nodiscard]] double precision() const;  ///< NaN without positive predictions
+  [[nodiscard]] double recall() const;     ///< NaN without positive truth
+  Confusion& operator+=(const Confusion& o);
+};
+
+/// Bins of the detection tables. Standing obstacles by height (top above ground) and distance;
+/// hanging obstacles by clearance (bottom above ground); drop-offs by depth. Lower edges inclusive.
+inline constexpr std::array<double, 5> kHeightEdges{0.05, 0.10, 0.20, 0.30, 0.50};
+inline constexpr std::array<double, 4> kDistanceEdges{1.0, 2.0, 3.0, 5.0};
+inline constexpr std::array<double, 4> kClearanceEdges{1.0, 1.5, 1.8, 2.1};
+inline constexpr std::array<double, 2> kDepthEdges{0.10, 0.20};
+inline constexpr std::size_t kHeightBins = kHeightEdges.size() + 1;  ///< [0] below the first edge
+inline constexpr std::size_t kDistanceBins = kDistanceEdges.size() + 1;
+inline constexpr std::size_t kClearanceBins = kClearanceEdges.size() + 1;
+inline constexpr std::size_t kDepthBins = kDepthEdges.size() + 1;
+
+/// The first warning of one object: from its first in-range frame to the first frame its region's
+/// motor is on (a region holding its hazard pixels).
+struct Warning {
+  std::string scenario, object, kind;
+  bool hanging = false, dropoff = false;
+  double height_m = 0;
+  double entry_t_s = 0, entry_distance_m = 0;  ///< first in-range frame
+  bool signalled = false;
+  double warning_s = 0;          ///< signal time - entry time
+  double warning_m = 0;          ///< entry distance - signal distance (walked while waiting)
+  double signal_distance_m = 0;  ///< distance when the motor turned on
+  double closest_m = 0;          ///< nearest distance seen while visible
+};
+
+struct SpeechSample {
+  double t_s = 0;
+  double measured_m = 0;          ///< the aid's centre distance that was spoken
+  double spoken_m = 0;            ///< the value in the message
+  std::optional<double> truth_m;  ///< FrameTruth::centre_distance_m
+  bool repeat = false;            ///< not the first message of its centre-alarm episode
+  bool noise_repeat = false;      ///< repeat whose true distance moved < half the change step
+};
+
+/// Everything measured on one or more scenarios; operator+= merges (targets use the merged set).
+struct EvalCounts {
+  long frames = 0;
+  double seconds = 0;
+  std::array<Confusion, 3> regions{};  ///< motor state vs FrameTruth::region_alarm, per frame
+  std::array<std::array<Rate, kDistanceBins>, kHeightBins> standing{};
+  std::array<Rate, kClearanceBins> hanging{};
+  std::array<Rate, kDepthBins> dropoff{};
+  Rate standing_020_1to3;      ///< standing >= 0.20 m at 1-3 m (target)
+  Rate standing_010_1to3;      ///< standing 0.10-0.20 m at 1-3 m (target)
+  Rate hanging_150;            ///< hanging with clearance <= 1.50 m (target)
+  long turn_ons = 0;           ///< motor off -> on events
+  long false_alarms = 0;       ///< turn-ons without truth alarm in their region within +-0.5 s
+  long false_alarms_free = 0;  ///< of those, in obstacle-free stretches
+  double free_seconds = 0;     ///< time without truth alarm in any region within +-0.5 s
+  /// Obstacle-free walks: scenarios without a truth alarm in any frame (the false-alarm target).
+  long false_alarms_free_walk = 0;
+  double free_walk_seconds = 0;
+  std::vector<Warning> warnings;
+  std::vector<double> ground_error_px;  ///< per frame with a fitted or reused line
+  long ground_nominal_frames = 0;       ///< frames that used the nominal line (not scored)
+  std::vector<SpeechSample> speech;
+  long disparity_truth = 0, disparity_valid = 0, disparity_bad1 = 0;  ///< over GT-valid pixels
+
+  EvalCounts& operator+=(const EvalCounts& o);
+};
+
+struct ScenarioResult {
+  std::string name;
+  EvalCounts counts;
+  double render_s = 0;  ///< wall time of the renderer (producer thread)
+  double aid_s = 0;     ///< wall time of the aid (engine, ground, feedback)
+  double wall_s = 0;    ///< wall time of the whole scenario
+};
+
+/// Knobs of the object-level detection criterion (docs/simulator.md, "Evaluation").
+struct EvalOptions {
+  /// An alarming region detects an object when at least this share of the region's alarm
+  /// threshold (alarm_fraction x analysed pixels) are host hazard pixels lying on the object.
+  double object_share = 0.2;
+  double false_alarm_window_s = 0.5;  ///< +- window of the false-alarm and free-stretch tests
+  double signal_before_m = 1.0;       ///< warning target: motor on before the object is this near
+};
+
+class ScenarioEvaluator {
+ public:
+  ScenarioEvaluator(std::string name, const ground::CameraGeometry& geometry, double fps,
+                    int frame_count, const feedback::FeedbackConfig& feedback, int disparities,
+                    const EvalOptions& options = {});
+
+  /// One frame: the renderer's frame and truth, the disparity words the ground stage used, the
+  /// ground result and obstacle map, the feedback decision and its region counts.
+  void add(const sim::SimFrame& frame, const cv::Mat& words, const ground::GroundResult& ground,
+           const ground::ObstacleMap& map, int region_top, const feedback::Decision& decision,
+           const std::array<feedback::RegionCounts, 3>& counts);
+
+  /// Closes the scenario (false alarms need the frames after each turn-on).
+  [[nodiscard]] EvalCounts finish();
+
+ private:
+  struct Track {
+    bool seen = false;
+    Warning warning;
+  };
+  void count_object_overlap(const sim::SimFrame& frame, const ground::ObstacleMap& map);
+  void score_disparity(const sim::SimFrame& frame, const cv::Mat& words);
+
+  std::string name_;
+  double cx_, cy_;  ///< principal point: the centre of the ground stage's roll compensation
+  double fps_;
+  feedback::FeedbackConfig feedback_;
+  feedback::SpeechPolicy speech_policy_;
+  int disparities_;
+  EvalOptions options_;
+  EvalCounts counts_;
+  std::vector<std::uint8_t> truth_bits_, motor_bits_;  ///< per frame, bit i = region i
+  std::vector<Track> tracks_;                          ///< by object id
+  std::vector<std::array<int, 3>> overlap_;  ///< host hazard pixels on object id, per region
+  std::optional<double> last_message_truth_;
+  bool have_message_ = false;
+  double centre_off_since_s_ = -1;
+};
+
+/// The targets of the evaluation (issue "sim evaluate"), measured on merged counts.
+struct TargetResult {
+  std::string name;      ///< what is measured
+  std::string goal;      ///< e.g. ">= 99 %"
+  double value = 0;      ///< measured (NaN: no data)
+  std::string measured;  ///< value as printed
+  bool has_data = false;
+  bool pass = false;
+};
+
+/// seconds_per_1200 <= 0: the speed target is left out.
+std::vector<TargetResult> evaluate_targets(const EvalCounts& all, double seconds_per_1200);
+
+/// The summary table: one block per scenario and the merged one, then the targets.
+void print_summary(std::FILE* out, const std::vector<ScenarioResult>& scenarios,
+                   const EvalCounts& all, const std::vector<TargetResult>& targets);
+
+/// The same as JSON text (the file --json writes).
+std::string summary_json(const std::vector<ScenarioResult>& scenarios, const EvalCounts& all,
+                         const std::vector<TargetResult>& targets, const std::string& engine);
+
+}  // namespace glasses::eval

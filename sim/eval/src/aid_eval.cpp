@@ -1,0 +1,649 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "glasses/eval/aid_eval.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <nlohmann/json.hpp>
+
+#include "glasses/stereo/disparity.hpp"
+
+namespace glasses::eval {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+template <std::size_t N>
+std::size_t bin_of(double value, const std::array<double, N>& edges) {
+  std::size_t b = 0;
+  while (b < N && value >= edges[b] - 1e-9) ++b;
+  return b;
+}
+
+template <std::size_t N>
+std::string bin_name(std::size_t b, const std::array<double, N>& edges, const char* unit) {
+  if (b == 0) return fmt::format("<{:.2f}{}", edges[0], unit);
+  if (b == N) return fmt::format(">={:.2f}{}", edges[N - 1], unit);
+  return fmt::format("{:.2f}-{:.2f}{}", edges[b - 1], edges[b], unit);
+}
+
+bool is_hazard(std::uint8_t label, bool dropoff_counts) {
+  return label == static_cast<std::uint8_t>(ground::Label::kObstacle) ||
+         (dropoff_counts && label == static_cast<std::uint8_t>(ground::Label::kDropOff));
+}
+
+cv::Rect region_rect(const feedback::Region& r, int w, int h) {
+  const int x0 = static_cast<int>(r.x0 * w), x1 = static_cast<int>(r.x1 * w);
+  const int y0 = static_cast<int>(r.y0 * h), y1 = static_cast<int>(r.y1 * h);
+  return {x0, y0, std::max(0, x1 - x0), std::max(0, y1 - y0)};
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return kNaN;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return kNaN;
+  std::sort(v.begin(), v.end());
+  const auto i = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size()))) - 1;
+  return v[std::min(i, v.size() - 1)];
+}
+
+double mean(const std::vector<double>& v) {
+  if (v.empty()) return kNaN;
+  double s = 0;
+  for (double x : v) s += x;
+  return s / static_cast<double>(v.size());
+}
+
+std::string pct(double v) {
+  return std::isnan(v) ? std::string("-") : fmt::format("{:.1f}", 100.0 * v);
+}
+std::string pct_rate(const Rate& r) {
+  return r.total == 0 ? std::string("-") : fmt::format("{:.1f} ({})", 100.0 * r.value(), r.total);
+}
+std::string num(double v, int decimals) {
+  return std::isnan(v) ? std::string("-") : fmt::format("{:.{}f}", v, decimals);
+}
+
+nlohmann::ordered_json jnum(double v) {
+  return std::isnan(v) || std::isinf(v) ? nlohmann::ordered_json(nullptr)
+                                        : nlohmann::ordered_json(v);
+}
+nlohmann::ordered_json jrate(const Rate& r) {
+  return {{"rate", jnum(r.value())}, {"hits", r.hits}, {"frames", r.total}};
+}
+
+}  // namespace
+
+double Rate::value() const {
+  return total > 0 ? static_cast<double>(hits) / static_cast<double>(total) : kNaN;
+}
+
+double Confusion::precision() const {
+  return tp + fp > 0 ? static_cast<double>(tp) / static_cast<double>(tp + fp) : kNaN;
+}
+double Confusion::recall() const {
+  return tp + fn > 0 ? static_cast<double>(tp) / static_cast<double>(tp + fn) : kNaN;
+}
+Confusion& Confusion::operator+=(const Confusion& o) {
+  tp += o.tp, fp += o.fp, fn += o.fn, tn += o.tn;
+  return *this;
+}
+
+EvalCounts& EvalCounts::operator+=(const EvalCounts& o) {
+  frames += o.frames;
+  seconds += o.seconds;
+  for (std::size_t i = 0; i < 3; ++i) regions[i] += o.regions[i];
+  for (std::size_t h = 0; h < kHeightBins; ++h)
+    for (std::size_t d = 0; d < kDistanceBins; ++d) standing[h][d] += o.standing[h][d];
+  for (std::size_t b = 0; b < kClearanceBins; ++b) hanging[b] += o.hanging[b];
+  for (std::size_t b = 0; b < kDepthBins; ++b) dropoff[b] += o.dropoff[b];
+  standing_020_1to3 += o.standing_020_1to3;
+  standing_010_1to3 += o.standing_010_1to3;
+  hanging_150 += o.hanging_150;
+  turn_ons += o.turn_ons;
+  false_alarms += o.false_alarms;
+  false_alarms_free += o.false_alarms_free;
+  free_seconds += o.free_seconds;
+  false_alarms_free_walk += o.false_alarms_free_walk;
+  free_walk_seconds += o.free_walk_seconds;
+  warnings.insert(warnings.end(), o.warnings.begin(), o.warnings.end());
+  ground_error_px.insert(ground_error_px.end(), o.ground_error_px.begin(), o.ground_error_px.end());
+  ground_nominal_frames += o.ground_nominal_frames;
+  speech.insert(speech.end(), o.speech.begin(), o.speech.end());
+  disparity_truth += o.disparity_truth;
+  disparity_valid += o.disparity_valid;
+  disparity_bad1 += o.disparity_bad1;
+  return *this;
+}
+
+ScenarioEvaluator::ScenarioEvaluator(std::string name, const ground::CameraGeometry& geometry,
+                                     double fps, int frame_count,
+                                     const feedback::FeedbackConfig& feedback, int disparities,
+                                     const EvalOptions& options)
+    : name_(std::move(name)),
+      cx_(geometry.cx),
+      cy_(geometry.cy),
+      fps_(fps),
+      feedback_(feedback),
+      speech_policy_(feedback),
+      disparities_(disparities),
+      options_(options) {
+  const auto n = static_cast<std::size_t>(std::max(frame_count, 0));
+  truth_bits_.reserve(n);
+  motor_bits_.reserve(n);
+  counts_.ground_error_px.reserve(n);
+  tracks_.reserve(64);
+  overlap_.reserve(64);
+}
+
+void ScenarioEvaluator::count_object_overlap(const sim::SimFrame& frame,
+                                             const ground::ObstacleMap& map) {
+  for (auto& o : overlap_) o = {0, 0, 0};
+  const int w = map.labels.cols, h = map.labels.rows;
+  const double c = std::cos(map.roll_rad), s = std::sin(map.roll_rad);
+  const bool dropoff_counts = feedback_.dropoff_is_obstacle;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const cv::Rect r = region_rect(feedback_.regions[i], w, h);
+    for (int v = r.y; v < r.y + r.height; ++v) {
+      const auto* labels = map.labels.ptr<std::uint8_t>(v);
+      for (int u = r.x; u < r.x + r.width; ++u) {
+        if (!is_hazard(labels[u], dropoff_counts)) continue;
+        int su = u, sv = v;
+        if (map.rotated) {
+          // The map pixel (u, v) shows input pixel R(roll) ((u, v) - c) + c (rotate_disparity).
+          su = static_cast<int>(std::floor(cx_ + c * (u - cx_) - s * (v - cy_) + 0.5));
+          sv = static_cast<int>(std::floor(cy_ + s * (u - cx_) + c * (v - cy_) + 0.5));
+          if (su < 0 || sv < 0 || su >= w || sv >= h) continue;
+        }
+        const int id = frame.object_ids.at<std::uint16_t>(sv, su);
+        if (id <= 0) continue;
+        const auto k = static_cast<std::size_t>(id - 1);
+        if (k >= overlap_.size()) overlap_.resize(k + 1, {0, 0, 0});
+        ++overlap_[k][i];
+      }
+    }
+  }
+}
+
+void ScenarioEvaluator::score_disparity(const sim::SimFrame& frame, const cv::Mat& words) {
+  const float max_d = static_cast<float>(disparities_);
+  long truth = 0, valid = 0, bad = 0;
+  for (int v = 0; v < words.rows; ++v) {
+    const auto* gt = frame.disparity.ptr<float>(v);
+    const auto* w = words.ptr<std::uint16_t>(v);
+    for (int u = 0; u < words.cols; ++u) {
+      const float g = gt[u];
+      if (!(g > 0.0f) || g >= max_d) continue;  // far or outside the engine's search range
+      ++truth;
+      if (!stereo::is_valid_disparity(w[u])) {
+        ++bad;
+        continue;
+      }
+      ++valid;
+      if (std::abs(static_cast<float>(w[u]) * (1.0f / stereo::kSubpixelScale) - g) > 1.0f) ++bad;
+    }
+  }
+  counts_.disparity_truth += truth;
+  counts_.disparity_valid += valid;
+  counts_.disparity_bad1 += bad;
+}
+
+void ScenarioEvaluator::add(const sim::SimFrame& frame, const cv::Mat& words,
+                            const ground::GroundResult& ground, const ground::ObstacleMap& map,
+                            int region_top, const feedback::Decision& decision,
+                            const std::array<feedback::RegionCounts, 3>& counts) {
+  const sim::FrameTruth& t = frame.truth;
+  ++counts_.frames;
+  std::uint8_t truth_bits = 0, motor_bits = 0;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const bool truth = t.region_alarm[i], motor = decision.motors[i];
+    truth_bits |= static_cast<std::uint8_t>(truth ? 1u << i : 0u);
+    motor_bits |= static_cast<std::uint8_t>(motor ? 1u << i : 0u);
+    Confusion& c = counts_.regions[i];
+    (truth ? (motor ? c.tp : c.fn) : (motor ? c.fp : c.tn)) += 1;
+  }
+  truth_bits_.push_back(truth_bits);
+  motor_bits_.push_back(motor_bits);
+
+  // Objects: per-frame detection (the alarm before persistence, object-level) and warnings.
+  count_object_overlap(frame, map);
+  for (const sim::ObjectTruth& o : t.objects) {
+    const auto k = static_cast<std::size_t>(std::max(o.id, 0));
+    if (k >= tracks_.size()) tracks_.resize(k + 1);
+    if (k >= overlap_.size()) overlap_.resize(k + 1, {0, 0, 0});
+    Track& track = tracks_[k];
+    if (track.seen) track.warning.closest_m = std::min(track.warning.closest_m, o.distance_m);
+    if (!o.in_range && !track.seen) continue;
+    if (!track.seen && o.in_range) {
+      track.seen = true;
+      Warning& w = track.warning;
+      w.scenario = name_;
+      w.object = o.name;
+      w.kind = o.kind;
+      w.hanging = o.hanging;
+      w.dropoff = o.dropoff;
+      w.height_m = o.height_m;
+      w.entry_t_s = t.t_s;
+      w.entry_distance_m = o.distance_m;
+      w.closest_m = o.distance_m;
+    }
+    if (!track.warning.signalled) {
+      for (std::size_t i = 0; i < 3; ++i) {
+        if (o.region_pixels[i] > 0 && decision.motors[i]) {
+          Warning& w = track.warning;
+          w.signalled = true;
+          w.warning_s = t.t_s - w.entry_t_s;
+          w.signal_distance_m = o.distance_m;
+          w.warning_m = w.entry_distance_m - o.distance_m;
+          break;
+        }
+      }
+    }
+    if (!o.in_range) continue;
+    bool detected = false;
+    for (std::size_t i = 0; i < 3 && !detected; ++i) {
+      const double needed = options_.object_share * feedback_.alarm_fraction * counts[i].analysed;
+      detected = decision.raw_alarm[i] && o.region_pixels[i] > 0 && overlap_[k][i] > 0 &&
+                 overlap_[k][i] >= needed;
+    }
+    const bool near_1_3 = o.distance_m >= kDistanceEdges[0] && o.distance_m < kDistanceEdges[2];
+    if (o.dropoff) {
+      counts_.dropoff[bin_of(o.height_m, kDepthEdges)].add(detected);
+    } else if (o.hanging) {
+      counts_.hanging[bin_of(o.height_m, kClearanceEdges)].add(detected);
+      if (o.height_m <= 1.5 + 1e-9) counts_.hanging_150.add(detected);
+    } else {
+      counts_.standing[bin_of(o.height_m, kHeightEdges)][bin_of(o.distance_m, kDistanceEdges)].add(
+          detected);
+      if (near_1_3 && o.height_m >= 0.20 - 1e-9) counts_.standing_020_1to3.add(detected);
+      if (near_1_3 && o.height_m >= 0.10 - 1e-9 && o.height_m < 0.20 - 1e-9)
+        counts_.standing_010_1to3.add(detected);
+    }
+  }
+
+  // Ground line (roll-compensated frame), only when the detector fitted or reused a line.
+  if (ground.source == ground::LineSource::kNominal) {
+    ++counts_.ground_nominal_frames;
+  } else {
+    const double da = ground.a - t.ground_a, db = ground.b - t.ground_b;
+    double sum = 0;
+    int rows = 0;
+    for (int v = region_top; v < map.labels.rows; ++v, ++rows) sum += std::abs(da * v + db);
+    if (rows > 0) counts_.ground_error_px.push_back(sum / rows);
+  }
+
+  // Speech: the spoken distance against the truth; a new centre-alarm episode starts after
+  // speech_rearm_ms without the centre motor (the speech policy's rule).
+  if (decision.motors[1]) {
+    centre_off_since_s_ = -1;
+  } else if (centre_off_since_s_ < 0) {
+    centre_off_since_s_ = t.t_s;
+  } else if (have_message_ && (t.t_s - centre_off_since_s_) * 1000.0 > feedback_.speech_rearm_ms) {
+    have_message_ = false;
+  }
+  if (decision.speech && decision.center_distance_m) {
+    SpeechSample m;
+    m.t_s = t.t_s;
+    m.measured_m = *decision.center_distance_m;
+    m.spoken_m = speech_policy_.spoken_value(m.measured_m);
+    m.truth_m = t.centre_distance_m;
+    m.repeat = have_message_;
+    m.noise_repeat = m.repeat && m.truth_m && last_message_truth_ &&
+                     std::abs(*m.truth_m - *last_message_truth_) < 0.5 * feedback_.speech_change_m;
+    counts_.speech.push_back(m);
+    have_message_ = true;
+    last_message_truth_ = m.truth_m;
+  }
+
+  score_disparity(frame, words);
+}
+
+EvalCounts ScenarioEvaluator::finish() {
+  EvalCounts out = counts_;
+  const auto n = static_cast<long>(truth_bits_.size());
+  out.seconds = fps_ > 0 ? static_cast<double>(n) / fps_ : 0;
+  const long window = std::lround(options_.false_alarm_window_s * fps_);
+  // Any-region truth within the window (prefix counts make each query O(1)).
+  std::vector<std::array<long, 4>> prefix(static_cast<std::size_t>(n) + 1, {0, 0, 0, 0});
+  for (long k = 0; k < n; ++k) {
+    const std::uint8_t b = truth_bits_[static_cast<std::size_t>(k)];
+    for (std::size_t i = 0; i < 3; ++i)
+      prefix[static_cast<std::size_t>(k) + 1][i] =
+          prefix[static_cast<std::size_t>(k)][i] + ((b >> i) & 1u);
+    prefix[static_cast<std::size_t>(k) + 1][3] = prefix[static_cast<std::size_t>(k)][3] + (b != 0);
+  }
+  const auto truth_in = [&](long k, std::size_t i) {
+    const long lo = std::max(0L, k - window), hi = std::min(n, k + window + 1);
+    return prefix[static_cast<std::size_t>(hi)][i] - prefix[static_cast<std::size_t>(lo)][i] > 0;
+  };
+  long free_frames = 0;
+  for (long k = 0; k < n; ++k) {
+    const bool free = !truth_in(k, 3);
+    free_frames += free ? 1 : 0;
+    const std::uint8_t now = motor_bits_[static_cast<std::size_t>(k)];
+    const std::uint8_t before = k > 0 ? motor_bits_[static_cast<std::size_t>(k) - 1] : 0;
+    for (std::size_t i = 0; i < 3; ++i) {
+      if (((now >> i) & 1u) == 0 || ((before >> i) & 1u) != 0) continue;
+      ++out.turn_ons;
+      if (truth_in(k, i)) continue;
+      ++out.false_alarms;
+      if (free) ++out.false_alarms_free;
+    }
+  }
+  out.free_seconds = fps_ > 0 ? static_cast<double>(free_frames) / fps_ : 0;
+  if (n > 0 && prefix[static_cast<std::size_t>(n)][3] == 0) {
+    out.false_alarms_free_walk = out.false_alarms;
+    out.free_walk_seconds = out.seconds;
+  }
+  for (const Track& t : tracks_)
+    if (t.seen) out.warnings.push_back(t.warning);
+  return out;
+}
+
+namespace {
+
+struct WarningStats {
+  long population = 0, signalled_in_time = 0;
+  std::vector<double> seconds, metres;
+};
+
+/// Objects that enter the alarm range farther than `before_m`: signalled while still farther?
+WarningStats warning_stats(const EvalCounts& c, double before_m) {
+  WarningStats s;
+  for (const Warning& w : c.warnings) {
+    if (w.signalled) {
+      s.seconds.push_back(w.warning_s);
+      s.metres.push_back(w.warning_m);
+    }
+    if (w.entry_distance_m <= before_m) continue;
+    ++s.population;
+    if (w.signalled && w.signal_distance_m > before_m) ++s.signalled_in_time;
+  }
+  return s;
+}
+
+double false_alarms_per_minute(const EvalCounts& c) {
+  return c.free_seconds > 0 ? static_cast<double>(c.false_alarms_free) / (c.free_seconds / 60.0)
+                            : kNaN;
+}
+
+std::vector<double> speech_errors(const EvalCounts& c, bool spoken) {
+  std::vector<double> e;
+  for (const SpeechSample& m : c.speech)
+    if (m.truth_m) e.push_back(std::abs((spoken ? m.spoken_m : m.measured_m) - *m.truth_m));
+  return e;
+}
+
+TargetResult target(std::string name, std::string goal, double value, bool pass,
+                    std::string measured) {
+  TargetResult t;
+  t.name = std::move(name);
+  t.goal = std::move(goal);
+  t.value = value;
+  t.has_data = !std::isnan(value);
+  t.pass = t.has_data && pass;
+  t.measured = t.has_data ? std::move(measured) : std::string("no data");
+  return t;
+}
+
+TargetResult rate_target(std::string name, const Rate& r, double goal) {
+  const double v = r.value();
+  return target(std::move(name), fmt::format(">= {:.0f} %", 100 * goal), v, v >= goal - 1e-12,
+                fmt::format("{:.2f} % of {} frames", 100 * v, r.total));
+}
+
+}  // namespace
+
+std::vector<TargetResult> evaluate_targets(const EvalCounts& all, double seconds_per_1200) {
+  std::vector<TargetResult> t;
+  t.push_back(rate_target("standing >= 0.20 m at 1-3 m detected", all.standing_020_1to3, 0.99));
+  t.push_back(rate_target("standing 0.10-0.20 m at 1-3 m detected", all.standing_010_1to3, 0.90));
+  t.push_back(rate_target("hanging, clearance <= 1.50 m, detected", all.hanging_150, 0.95));
+  const double fa = all.free_walk_seconds > 0 ? static_cast<double>(all.false_alarms_free_walk) /
+                                                    (all.free_walk_seconds / 60.0)
+                                              : kNaN;
+  t.push_back(target("false alarms per minute, free walk", "<= 1", fa, fa <= 1.0,
+                     fmt::format("{:.2f} ({} in {:.1f} s)", fa, all.false_alarms_free_walk,
+                                 all.free_walk_seconds)));
+  const WarningStats w = warning_stats(all, 1.0);
+  const double share =
+      w.population > 0 ? static_cast<double>(w.signalled_in_time) / w.population : kNaN;
+  t.push_back(target("obstacles signalled before 1 m", "100 %", share,
+                     w.signalled_in_time == w.population,
+                     fmt::format("{} of {}", w.signalled_in_time, w.population)));
+  const double g = median(all.ground_error_px);
+  t.push_back(
+      target("median ground line error", "<= 0.25 px", g, g <= 0.25, fmt::format("{:.3f} px", g)));
+  if (seconds_per_1200 > 0) {
+    t.push_back(target("evaluation time per 1200 frames", "<= 60 s", seconds_per_1200,
+                       seconds_per_1200 <= 60.0, fmt::format("{:.1f} s", seconds_per_1200)));
+  }
+  return t;
+}
+
+namespace {
+
+void print_counts(std::FILE* out, const EvalCounts& c) {
+  fmt::print(out, "  frames {} ({:.1f} s), obstacle-free {:.1f} s\n", c.frames, c.seconds,
+             c.free_seconds);
+  fmt::print(out, "  region alarms (motor vs truth, per frame): ");
+  static constexpr std::array<const char*, 3> kRegion{"left", "centre", "right"};
+  for (std::size_t i = 0; i < 3; ++i) {
+    fmt::print(out, "{} P {} R {}{}", kRegion[i], pct(c.regions[i].precision()),
+               pct(c.regions[i].recall()), i < 2 ? ", " : " (%)\n");
+  }
+  fmt::print(out, "  standing obstacles detected, % of in-range frames (frames):\n");
+  fmt::print(out, "    {:<12}", "height");
+  for (std::size_t d = 0; d < kDistanceBins; ++d)
+    fmt::print(out, "{:>16}", bin_name(d, kDistanceEdges, " m"));
+  fmt::print(out, "\n");
+  for (std::size_t h = 0; h < kHeightBins; ++h) {
+    long total = 0;
+    for (const Rate& r : c.standing[h]) total += r.total;
+    if (total == 0) continue;
+    fmt::print(out, "    {:<12}", bin_name(h, kHeightEdges, " m"));
+    for (const Rate& r : c.standing[h]) fmt::print(out, "{:>16}", pct_rate(r));
+    fmt::print(out, "\n");
+  }
+  fmt::print(out, "  hanging by clearance:");
+  for (std::size_t b = 0; b < kClearanceBins; ++b)
+    if (c.hanging[b].total > 0)
+      fmt::print(out, "  {} {}", bin_name(b, kClearanceEdges, " m"), pct_rate(c.hanging[b]));
+  fmt::print(out, "\n  drop-offs by depth:");
+  for (std::size_t b = 0; b < kDepthBins; ++b)
+    if (c.dropoff[b].total > 0)
+      fmt::print(out, "  {} {}", bin_name(b, kDepthEdges, " m"), pct_rate(c.dropoff[b]));
+  fmt::print(out, "\n");
+  fmt::print(out, "  motor turn-ons {}, false alarms {} ({} in obstacle-free stretches: {}/min)\n",
+             c.turn_ons, c.false_alarms, c.false_alarms_free, num(false_alarms_per_minute(c), 2));
+  const WarningStats w = warning_stats(c, 1.0);
+  fmt::print(out,
+             "  warning: median {} s / {} m after entering the range (worst {} s); signalled "
+             "before 1 m: {} of {}\n",
+             num(median(w.seconds), 2), num(median(w.metres), 2), num(quantile(w.seconds, 1.0), 2),
+             w.signalled_in_time, w.population);
+  for (const Warning& x : c.warnings) {
+    if (x.entry_distance_m > 1.0 && (!x.signalled || x.signal_distance_m <= 1.0)) {
+      fmt::print(out, "    late: {} {} '{}' ({} {:.2f} m) entered at {:.2f} m, {}\n", x.scenario,
+                 x.kind, x.object, x.dropoff ? "depth" : (x.hanging ? "clearance" : "height"),
+                 x.height_m, x.entry_distance_m,
+                 x.signalled ? fmt::format("signalled at {:.2f} m", x.signal_distance_m)
+                             : fmt::format("never signalled (closest {:.2f} m)", x.closest_m));
+    }
+  }
+  fmt::print(out, "  ground line error: median {} px, mean {}, p95 {} ({} frames; {} nominal)\n",
+             num(median(c.ground_error_px), 3), num(mean(c.ground_error_px), 3),
+             num(quantile(c.ground_error_px, 0.95), 3), c.ground_error_px.size(),
+             c.ground_nominal_frames);
+  long repeats = 0, noise = 0;
+  for (const SpeechSample& m : c.speech) repeats += m.repeat ? 1 : 0, noise += m.noise_repeat;
+  const std::vector<double> measured = speech_errors(c, false), spoken = speech_errors(c, true);
+  long within = 0;
+  for (double e : spoken) within += e <= 1.0 ? 1 : 0;
+  fmt::print(out,
+             "  speech: {} messages; distance error median {} m (measured) / {} m (spoken), "
+             "spoken within 1 m: {} of {}; 1 m rule: {} repeats, {} with the true distance "
+             "moved < 0.5 m\n",
+             c.speech.size(), num(median(measured), 2), num(median(spoken), 2), within,
+             spoken.size(), repeats, noise);
+  const double density =
+      c.disparity_truth > 0 ? static_cast<double>(c.disparity_valid) / c.disparity_truth : kNaN;
+  const double bad1 =
+      c.disparity_truth > 0 ? static_cast<double>(c.disparity_bad1) / c.disparity_truth : kNaN;
+  fmt::print(out, "  disparity vs truth: bad-1 {} %, density {} %\n", pct(bad1), pct(density));
+}
+
+}  // namespace
+
+void print_summary(std::FILE* out, const std::vector<ScenarioResult>& scenarios,
+                   const EvalCounts& all, const std::vector<TargetResult>& targets) {
+  for (const ScenarioResult& s : scenarios) {
+    fmt::print(out, "scenario {}: {:.1f} s wall (render {:.1f} s, aid {:.1f} s)\n", s.name,
+               s.wall_s, s.render_s, s.aid_s);
+    print_counts(out, s.counts);
+  }
+  if (scenarios.size() > 1) {
+    fmt::print(out, "all {} scenarios:\n", scenarios.size());
+    print_counts(out, all);
+  }
+  fmt::print(out, "targets:\n");
+  for (const TargetResult& t : targets) {
+    fmt::print(out, "  {:<42} {:>12}  {:<28} {}\n", t.name, t.goal, t.measured,
+               !t.has_data ? "NO DATA" : (t.pass ? "PASS" : "MISS"));
+  }
+}
+
+namespace {
+
+nlohmann::ordered_json counts_json(const EvalCounts& c) {
+  nlohmann::ordered_json j;
+  j["frames"] = c.frames;
+  j["seconds"] = c.seconds;
+  j["obstacle_free_seconds"] = c.free_seconds;
+  static constexpr std::array<const char*, 3> kRegion{"left", "centre", "right"};
+  for (std::size_t i = 0; i < 3; ++i) {
+    const Confusion& r = c.regions[i];
+    j["regions"][kRegion[i]] = {{"precision", jnum(r.precision())},
+                                {"recall", jnum(r.recall())},
+                                {"tp", r.tp},
+                                {"fp", r.fp},
+                                {"fn", r.fn},
+                                {"tn", r.tn}};
+  }
+  nlohmann::ordered_json standing = nlohmann::ordered_json::array();
+  for (std::size_t h = 0; h < kHeightBins; ++h)
+    for (std::size_t d = 0; d < kDistanceBins; ++d)
+      if (c.standing[h][d].total > 0) {
+        nlohmann::ordered_json e = jrate(c.standing[h][d]);
+        e["height"] = bin_name(h, kHeightEdges, " m");
+        e["distance"] = bin_name(d, kDistanceEdges, " m");
+        standing.push_back(e);
+      }
+  j["standing"] = standing;
+  nlohmann::ordered_json hanging = nlohmann::ordered_json::array();
+  for (std::size_t b = 0; b < kClearanceBins; ++b)
+    if (c.hanging[b].total > 0) {
+      nlohmann::ordered_json e = jrate(c.hanging[b]);
+      e["clearance"] = bin_name(b, kClearanceEdges, " m");
+      hanging.push_back(e);
+    }
+  j["hanging"] = hanging;
+  nlohmann::ordered_json dropoff = nlohmann::ordered_json::array();
+  for (std::size_t b = 0; b < kDepthBins; ++b)
+    if (c.dropoff[b].total > 0) {
+      nlohmann::ordered_json e = jrate(c.dropoff[b]);
+      e["depth"] = bin_name(b, kDepthEdges, " m");
+      dropoff.push_back(e);
+    }
+  j["dropoff"] = dropoff;
+  j["standing_020_1to3"] = jrate(c.standing_020_1to3);
+  j["standing_010_1to3"] = jrate(c.standing_010_1to3);
+  j["hanging_150"] = jrate(c.hanging_150);
+  j["motor_turn_ons"] = c.turn_ons;
+  j["false_alarms"] = c.false_alarms;
+  j["false_alarms_obstacle_free"] = c.false_alarms_free;
+  j["false_alarms_per_minute"] = jnum(false_alarms_per_minute(c));
+  j["free_walk_seconds"] = c.free_walk_seconds;
+  j["false_alarms_free_walk"] = c.false_alarms_free_walk;
+  nlohmann::ordered_json warnings = nlohmann::ordered_json::array();
+  for (const Warning& w : c.warnings) {
+    warnings.push_back({{"scenario", w.scenario},
+                        {"object", w.object},
+                        {"kind", w.kind},
+                        {"hanging", w.hanging},
+                        {"dropoff", w.dropoff},
+                        {"height_m", w.height_m},
+                        {"entry_t_s", w.entry_t_s},
+                        {"entry_distance_m", w.entry_distance_m},
+                        {"signalled", w.signalled},
+                        {"warning_s", w.signalled ? jnum(w.warning_s) : nullptr},
+                        {"warning_m", w.signalled ? jnum(w.warning_m) : nullptr},
+                        {"signal_distance_m", w.signalled ? jnum(w.signal_distance_m) : nullptr},
+                        {"closest_m", w.closest_m}});
+  }
+  j["warnings"] = warnings;
+  j["ground_line_error_px"] = {{"median", jnum(median(c.ground_error_px))},
+                               {"mean", jnum(mean(c.ground_error_px))},
+                               {"p95", jnum(quantile(c.ground_error_px, 0.95))},
+                               {"frames", c.ground_error_px.size()},
+                               {"nominal_frames", c.ground_nominal_frames}};
+  const std::vector<double> measured = speech_errors(c, false), spoken = speech_errors(c, true);
+  long repeats = 0, noise = 0, within = 0;
+  for (const SpeechSample& m : c.speech) repeats += m.repeat ? 1 : 0, noise += m.noise_repeat;
+  for (double e : spoken) within += e <= 1.0 ? 1 : 0;
+  j["speech"] = {{"messages", c.speech.size()},
+                 {"measured_error_median_m", jnum(median(measured))},
+                 {"spoken_error_median_m", jnum(median(spoken))},
+                 {"spoken_within_1m", within},
+                 {"with_truth", spoken.size()},
+                 {"repeats", repeats},
+                 {"noise_repeats", noise}};
+  j["disparity"] = {
+      {"bad1", c.disparity_truth > 0 ? jnum(static_cast<double>(c.disparity_bad1) /
+                                            static_cast<double>(c.disparity_truth))
+                                     : nullptr},
+      {"density", c.disparity_truth > 0 ? jnum(static_cast<double>(c.disparity_valid) /
+                                               static_cast<double>(c.disparity_truth))
+                                        : nullptr},
+      {"truth_pixels", c.disparity_truth}};
+  return j;
+}
+
+}  // namespace
+
+std::string summary_json(const std::vector<ScenarioResult>& scenarios, const EvalCounts& all,
+                         const std::vector<TargetResult>& targets, const std::string& engine) {
+  nlohmann::ordered_json j;
+  j["engine"] = engine;
+  nlohmann::ordered_json list = nlohmann::ordered_json::array();
+  for (const ScenarioResult& s : scenarios) {
+    nlohmann::ordered_json e;
+    e["name"] = s.name;
+    e["wall_s"] = s.wall_s;
+    e["render_s"] = s.render_s;
+    e["aid_s"] = s.aid_s;
+    e["counts"] = counts_json(s.counts);
+    list.push_back(e);
+  }
+  j["scenarios"] = list;
+  j["all"] = counts_json(all);
+  nlohmann::ordered_json t = nlohmann::ordered_json::array();
+  for (const TargetResult& x : targets) {
+    t.push_back({{"name", x.name},
+                 {"goal", x.goal},
+                 {"value", x.has_data ? jnum(x.value) : nullptr},
+                 {"measured", x.measured},
+                 {"result", !x.has_data ? "no data" : (x.pass ? "pass" : "miss")}});
+  }
+  j["targets"] = t;
+  return j.dump(2) + "\n";
+}
+
+}  // namespace glasses::eval

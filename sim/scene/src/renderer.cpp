@@ -1,0 +1,853 @@
+// SPDX-License-Identifier: Apache-2.0
+// The scene renderer: exact ray casting of analytic primitives (ground plane, oriented boxes,
+// vertical cylinders, stepped pits for drop-offs) into the rectified pair, then the imaging
+// effects, and the per-frame truth (docs/simulator.md).
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <opencv2/imgproc.hpp>
+
+#include "glasses/sim/scenario.hpp"
+#include "glasses/sim/scene.hpp"
+#include "glasses/stereo/error.hpp"
+#include "texture.hpp"
+
+namespace glasses::sim {
+
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+struct Vec3 {
+  double x = 0, y = 0, z = 0;
+};
+inline Vec3 operator+(Vec3 a, Vec3 b) {
+  return {a.x + b.x, a.y + b.y, a.z + b.z};
+}
+inline Vec3 operator-(Vec3 a, Vec3 b) {
+  return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+inline Vec3 operator*(double s, Vec3 a) {
+  return {s * a.x, s * a.y, s * a.z};
+}
+inline double dot(Vec3 a, Vec3 b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+
+/// A pose of one camera: centre and axes (x right, y down, z forward) in world coordinates.
+struct CameraPose {
+  Vec3 centre, x_axis, y_axis, z_axis;
+};
+
+/// Local frame of an object on the ground: origin (px, pz), yaw. World = origin + R (lx, lz) with
+/// the local x axis (c, -s) and the local z axis (s, c).
+struct Frame2 {
+  double px = 0, pz = 0, c = 1, s = 0;
+  [[nodiscard]] double lx(double dx, double dz) const { return c * dx - s * dz; }
+  [[nodiscard]] double lz(double dx, double dz) const { return s * dx + c * dz; }
+  [[nodiscard]] Vec3 to_local(Vec3 p) const {
+    return {lx(p.x - px, p.z - pz), p.y, lz(p.x - px, p.z - pz)};
+  }
+  [[nodiscard]] Vec3 dir_to_local(Vec3 d) const { return {lx(d.x, d.z), d.y, lz(d.x, d.z)}; }
+  [[nodiscard]] Vec3 dir_to_world(Vec3 d) const {
+    return {c * d.x + s * d.z, d.y, -s * d.x + c * d.z};
+  }
+};
+
+enum class Shape : std::uint8_t { kBox, kCylinder, kPit };
+
+/// One primitive of one object in the current frame.
+struct Prim {
+  int object = 0;
+  Shape shape = Shape::kBox;
+  Frame2 frame;
+  // Box: local extents. Cylinder: radius x1 around the local origin. Pit: x in [x0, x1], z in
+  // [z0, z1], `steps` steps of `rise` down, each `run` long from z0 (the last one to z1).
+  double x0 = 0, x1 = 0, z0 = 0, z1 = 0, y0 = 0, y1 = 0;
+  int steps = 1;
+  double rise = 0, run = 0;
+  bool hanging = false;
+  bool hazard_if_high = true;  // hanging objects above the head clearance are no hazard
+  float albedo = 0.5f;
+  float tex_s = 0, tex_t = 0;  // texture offsets of the object
+  float face_shade[6]{};       // box faces -x, +x, -y, +y, -z, +z
+  // Per camera: screen rectangle (inclusive) and local ray origin; per row: local ray direction.
+  int u0 = 0, u1 = -1, v0 = 0, v1 = -1;
+  Vec3 origin, row_dir, col_step;
+};
+
+struct Hit {
+  double t = kInf;
+  int prim = -1;  // -1: ground plane
+  Vec3 normal{0, 1, 0};
+  int face = 3;  // box face or pit face index (for texture axes)
+};
+
+// Slab test of the ray o + t d against [x0,x1]x[y0,y1]x[z0,z1]: the entry t (>0) and its face.
+inline bool hit_box(const Prim& p, const Vec3& o, const Vec3& d, double& t_best, int& face) {
+  double t0 = 1e-6, t1 = t_best;
+  int f = -1;
+  const double lo[3] = {p.x0, p.y0, p.z0}, hi[3] = {p.x1, p.y1, p.z1};
+  const double oo[3] = {o.x, o.y, o.z}, dd[3] = {d.x, d.y, d.z};
+  for (int k = 0; k < 3; ++k) {
+    if (dd[k] == 0) {
+      if (oo[k] < lo[k] || oo[k] > hi[k]) return false;
+      continue;
+    }
+    const double inv = 1.0 / dd[k];
+    double a = (lo[k] - oo[k]) * inv, b = (hi[k] - oo[k]) * inv;
+    int fa = 2 * k;  // entering through the low face
+    if (a > b) {
+      std::swap(a, b);
+      fa = 2 * k + 1;
+    }
+    if (a > t0) {
+      t0 = a;
+      f = fa;
+    }
+    t1 = std::min(t1, b);
+    if (t0 > t1) return false;
+  }
+  if (f < 0) return false;  // origin inside the box
+  t_best = t0;
+  face = f;
+  return true;
+}
+
+// Vertical cylinder of radius x1 around the local origin, y in [y0, y1].
+inline bool hit_cylinder(const Prim& p, const Vec3& o, const Vec3& d, double& t_best, Vec3& n,
+                         int& face) {
+  const double r = p.x1;
+  const double a = d.x * d.x + d.z * d.z;
+  bool hit = false;
+  if (a > 0) {
+    const double b = o.x * d.x + o.z * d.z;
+    const double c = o.x * o.x + o.z * o.z - r * r;
+    const double disc = b * b - a * c;
+    if (disc >= 0) {
+      const double t = (-b - std::sqrt(disc)) / a;
+      const double y = o.y + t * d.y;
+      if (t > 1e-6 && t < t_best && y >= p.y0 && y <= p.y1) {
+        t_best = t;
+        n = {(o.x + t * d.x) / r, 0, (o.z + t * d.z) / r};
+        face = 0;
+        hit = true;
+      }
+    }
+  }
+  if (d.y != 0) {
+    const double cap = d.y < 0 ? p.y1 : p.y0;
+    const double t = (cap - o.y) / d.y;
+    const double x = o.x + t * d.x, z = o.z + t * d.z;
+    if (t > 1e-6 && t < t_best && x * x + z * z <= r * r) {
+      t_best = t;
+      n = {0, d.y < 0 ? 1.0 : -1.0, 0};
+      face = d.y < 0 ? 3 : 2;
+      hit = true;
+    }
+  }
+  return hit;
+}
+
+// The ray enters the pit's opening at y = 0 at parameter t_entry; finds where it leaves the union
+// of the step boxes B_k = [x0,x1] x [-(k+1) rise, 0] x [z0 + k run, z1].
+inline void trace_pit(const Prim& p, const Vec3& o, const Vec3& d, double t_entry, double& t_out,
+                      Vec3& n, int& face) {
+  const double lz_entry = o.z + t_entry * d.z;
+  int k = std::clamp(static_cast<int>((lz_entry - p.z0) / p.run), 0, p.steps - 1);
+  for (int guard = 0; guard < 2 * p.steps + 2; ++guard) {
+    const double zk = p.z0 + k * p.run;
+    const double tx = d.x > 0 ? (p.x1 - o.x) / d.x : d.x < 0 ? (p.x0 - o.x) / d.x : kInf;
+    const double ty = (-(k + 1) * p.rise - o.y) / d.y;  // d.y < 0
+    const double tz = d.z > 0 ? (p.z1 - o.z) / d.z : d.z < 0 ? (zk - o.z) / d.z : kInf;
+    if (ty <= tx && ty <= tz) {
+      const double z = o.z + ty * d.z;
+      if (k + 1 < p.steps && z >= p.z0 + (k + 1) * p.run) {
+        ++k;
+        continue;
+      }
+      t_out = ty;
+      n = {0, 1, 0};
+      face = 3;
+      return;
+    }
+    if (tz < tx) {
+      const double y = o.y + tz * d.y;
+      if (d.z < 0 && k > 0 && y > -k * p.rise) {
+        --k;
+        continue;
+      }
+      t_out = tz;
+      n = {0, 0, d.z > 0 ? -1.0 : 1.0};
+      face = d.z > 0 ? 4 : 5;
+      return;
+    }
+    t_out = tx;
+    n = {d.x > 0 ? -1.0 : 1.0, 0, 0};
+    face = d.x > 0 ? 0 : 1;
+    return;
+  }
+  t_out = t_entry;
+}
+
+inline bool inside_footprint(const Prim& p, double lx, double lz) {
+  return lx >= p.x0 && lx <= p.x1 && lz >= p.z0 && lz <= p.z1;
+}
+
+// Horizontal distance from a point to the prim's footprint.
+double footprint_distance(const Prim& p, double wx, double wz) {
+  const double lx = p.frame.lx(wx - p.frame.px, wz - p.frame.pz);
+  const double lz = p.frame.lz(wx - p.frame.px, wz - p.frame.pz);
+  if (p.shape == Shape::kCylinder) return std::max(0.0, std::hypot(lx, lz) - p.x1);
+  const double dx = std::max({p.x0 - lx, 0.0, lx - p.x1});
+  const double dz = std::max({p.z0 - lz, 0.0, lz - p.z1});
+  return std::hypot(dx, dz);
+}
+
+float shade_of(const Vec3& n, const Vec3& light, double ambient) {
+  return static_cast<float>(ambient + (1 - ambient) * std::max(0.0, dot(n, light)));
+}
+
+}  // namespace
+
+struct Renderer::Impl {
+  std::shared_ptr<const Scenario> sc;
+  int width = 0, height = 0;
+  double f = 0, cx = 0, cy = 0, baseline = 0;
+  detail::Texture fine, coarse, gravel;
+  double inv_tile = 1, grout_level = 1;
+  std::uint32_t tile_seed = 0;
+  Vec3 light;
+  std::vector<Prim> prims;
+  std::vector<int> row_prims, row_pits;  // active in the current row (indices)
+  std::vector<int> obj_pixels;
+  std::vector<std::array<int, 3>> obj_region, obj_region_in_range;
+  std::vector<double> obj_distance;
+  std::array<cv::Rect, 3> regions;
+  cv::Mat radiance[2], blurred[2], noise[2], vignette, hazard;
+
+  explicit Impl(std::shared_ptr<const Scenario> s) : sc(std::move(s)) {
+    if (!sc) throw Error("sim::Renderer: no scenario");
+    const RigSpec& rig = sc->rig;
+    width = rig.width;
+    height = rig.height;
+    f = rig.focal_px;
+    cx = rig.cx;
+    cy = rig.cy;
+    baseline = rig.baseline_m;
+    fine = detail::Texture::value_noise(1024, 0.004, detail::mix64(sc->seed * 3 + 1));
+    coarse = detail::Texture::value_noise(256, 0.05, detail::mix64(sc->seed * 3 + 2));
+    gravel = detail::Texture::gravel(1024, 0.004, detail::mix64(sc->seed * 3 + 3));
+    inv_tile = 1.0 / sc->ground.tile_size_m;
+    grout_level = 1.0 - 0.55 * std::min(1.0, sc->ground.contrast);
+    tile_seed = static_cast<std::uint32_t>(detail::mix64(sc->seed + 77));
+    const auto& l = sc->imaging.light_direction;
+    const double ln = std::hypot(l[0], l[1], l[2]);
+    light = {l[0] / ln, l[1] / ln, l[2] / ln};
+    build_prims();
+    const std::size_t n = sc->objects.size();
+    obj_pixels.assign(n, 0);
+    obj_region.assign(n, {});
+    obj_region_in_range.assign(n, {});
+    obj_distance.assign(n, kInf);
+    row_prims.reserve(prims.size());
+    row_pits.reserve(prims.size());
+    for (int r = 0; r < 3; ++r) {
+      const auto& g = sc->truth.regions[r];
+      const int c0 = static_cast<int>(std::floor(g[0] * width));
+      const int r0 = static_cast<int>(std::floor(g[1] * height));
+      const int c1 = static_cast<int>(std::floor(g[2] * width));
+      const int r1 = static_cast<int>(std::floor(g[3] * height));
+      regions[r] = cv::Rect(c0, r0, std::max(0, c1 - c0), std::max(0, r1 - r0));
+    }
+    vignette.create(height, width, CV_32F);
+    const double hx = 0.5 * width, hy = 0.5 * height;
+    const double rmax2 = hx * hx + hy * hy;
+    for (int v = 0; v < height; ++v) {
+      auto* row = vignette.ptr<float>(v);
+      for (int u = 0; u < width; ++u) {
+        const double dx = u + 0.5 - hx, dy = v + 0.5 - hy;
+        row[u] = static_cast<float>(1.0 - sc->imaging.vignetting * (dx * dx + dy * dy) / rmax2);
+      }
+    }
+    for (int c = 0; c < 2; ++c) {
+      radiance[c].create(height, width, CV_32F);
+      blurred[c].create(height, width, CV_32F);
+      noise[c].create(height, width, CV_32F);
+    }
+    hazard.create(height, width, CV_8U);
+  }
+
+  // One primitive per object (fixed count), placed per frame by place_prims.
+  void build_prims() {
+    prims.resize(sc->objects.size());
+    for (std::size_t i = 0; i < sc->objects.size(); ++i) {
+      const ObjectSpec& o = sc->objects[i];
+      Prim& p = prims[i];
+      p.object = static_cast<int>(i);
+      p.albedo = static_cast<float>(o.albedo);
+      const std::uint64_t h = detail::mix64(sc->seed * 1000003 + i);
+      p.tex_s = static_cast<float>(detail::unit_of(h) * 4.096);
+      p.tex_t = static_cast<float>(detail::unit_of(detail::mix64(h)) * 4.096);
+      p.frame = {o.x, o.z, std::cos(o.yaw_deg * kDeg), std::sin(o.yaw_deg * kDeg)};
+      switch (o.kind) {
+        case ObjectKind::kBox:
+        case ObjectKind::kBar:
+        case ObjectKind::kWall:
+        case ObjectKind::kPedestrian:
+          p.shape = Shape::kBox;
+          p.x0 = -0.5 * o.width_m;
+          p.x1 = 0.5 * o.width_m;
+          p.z0 = -0.5 * o.depth_m;
+          p.z1 = 0.5 * o.depth_m;
+          p.y0 = o.bottom_m;
+          p.y1 = o.bottom_m + o.height_m;
+          p.hanging = o.bottom_m > 0;
+          p.hazard_if_high = !p.hanging || o.bottom_m < sc->truth.head_clearance_m;
+          break;
+        case ObjectKind::kPole:
+          p.shape = Shape::kCylinder;
+          p.x0 = -o.radius_m;
+          p.x1 = o.radius_m;
+          p.z0 = -o.radius_m;
+          p.z1 = o.radius_m;
+          p.y0 = 0;
+          p.y1 = o.height_m;
+          break;
+        case ObjectKind::kCurb:
+          p.x0 = -0.5 * o.width_m;
+          p.x1 = 0.5 * o.width_m;
+          p.z0 = 0;
+          p.z1 = o.depth_m;
+          if (o.step_m > 0) {
+            p.shape = Shape::kBox;
+            p.y0 = 0;
+            p.y1 = o.step_m;
+          } else {
+            p.shape = Shape::kPit;
+            p.steps = 1;
+            p.rise = -o.step_m;
+            p.run = o.depth_m;
+            p.y0 = o.step_m;
+            p.y1 = 0;
+          }
+          break;
+        case ObjectKind::kStairs:
+          p.shape = Shape::kPit;
+          p.x0 = -0.5 * o.width_m;
+          p.x1 = 0.5 * o.width_m;
+          p.z0 = 0;
+          p.z1 = o.depth_m;
+          p.steps = o.steps;
+          p.rise = o.rise_m;
+          p.run = o.run_m;
+          p.y0 = -o.steps * o.rise_m;
+          p.y1 = 0;
+          break;
+        case ObjectKind::kHole:
+          p.shape = Shape::kPit;
+          p.x0 = -0.5 * o.width_m;
+          p.x1 = 0.5 * o.width_m;
+          p.z0 = -0.5 * o.depth_m;
+          p.z1 = 0.5 * o.depth_m;
+          p.steps = 1;
+          p.rise = o.drop_m;
+          p.run = o.depth_m;
+          p.y0 = -o.drop_m;
+          p.y1 = 0;
+          break;
+      }
+    }
+  }
+
+  void place_prims(double t) {
+    for (std::size_t i = 0; i < prims.size(); ++i) {
+      const ObjectSpec& o = sc->objects[i];
+      Prim& p = prims[i];
+      if (o.kind == ObjectKind::kPedestrian) {
+        p.frame.px = o.x + o.vx * t;
+        p.frame.pz = o.z + o.vz * t;
+      }
+      static constexpr Vec3 kFaceNormals[6] = {{-1, 0, 0}, {1, 0, 0},  {0, -1, 0},
+                                               {0, 1, 0},  {0, 0, -1}, {0, 0, 1}};
+      for (int k = 0; k < 6; ++k) {
+        p.face_shade[k] =
+            shade_of(p.frame.dir_to_world(kFaceNormals[k]), light, sc->imaging.ambient);
+      }
+    }
+  }
+
+  // Screen rectangle of each prim for one camera (a conservative bound from the 8 corners).
+  void bound_prims(const CameraPose& cam) {
+    for (Prim& p : prims) {
+      p.origin = p.frame.to_local(cam.centre);
+      bool behind = false;
+      double umin = kInf, umax = -kInf, vmin = kInf, vmax = -kInf;
+      for (int k = 0; k < 8; ++k) {
+        const Vec3 local{(k & 1) ? p.x1 : p.x0, (k & 2) ? p.y1 : p.y0, (k & 4) ? p.z1 : p.z0};
+        const Vec3 w{p.frame.px + p.frame.c * local.x + p.frame.s * local.z, local.y,
+                     p.frame.pz - p.frame.s * local.x + p.frame.c * local.z};
+        const Vec3 rel = w - cam.centre;
+        const double zc = dot(rel, cam.z_axis);
+        if (zc < 1e-3) {
+          behind = true;
+          break;
+        }
+        const double u = cx + f * dot(rel, cam.x_axis) / zc;
+        const double v = cy + f * dot(rel, cam.y_axis) / zc;
+        umin = std::min(umin, u);
+        umax = std::max(umax, u);
+        vmin = std::min(vmin, v);
+        vmax = std::max(vmax, v);
+      }
+      if (behind) {
+        p.u0 = 0;
+        p.u1 = width - 1;
+        p.v0 = 0;
+        p.v1 = height - 1;
+      } else {
+        p.u0 = static_cast<int>(std::clamp(std::floor(umin) - 1, -1.0, width + 1.0));
+        p.u1 = static_cast<int>(std::clamp(std::ceil(umax) + 1, -2.0, width + 1.0));
+        p.v0 = static_cast<int>(std::clamp(std::floor(vmin) - 1, -1.0, height + 1.0));
+        p.v1 = static_cast<int>(std::clamp(std::ceil(vmax) + 1, -2.0, height + 1.0));
+      }
+    }
+  }
+
+  float ground_albedo(double x, double z, double footprint) const {
+    const GroundSpec& g = sc->ground;
+    switch (g.texture) {
+      case GroundTexture::kTiles: {
+        const double ts = g.tile_size_m;
+        const double X = x * inv_tile, Z = z * inv_tile;
+        int ix = static_cast<int>(X), iz = static_cast<int>(Z);
+        ix -= X < ix;
+        iz -= Z < iz;
+        const double fx = (X - ix) * ts, fz = (Z - iz) * ts;
+        const double edge = std::min(std::min(fx, ts - fx), std::min(fz, ts - fz));
+        std::uint32_t h = static_cast<std::uint32_t>(ix) * 0x9E3779B1u ^
+                          static_cast<std::uint32_t>(iz) * 0x85EBCA77u ^ tile_seed;
+        h ^= h >> 15;
+        h *= 0x2C1B3C6Du;
+        h ^= h >> 12;
+        const double tile = 1.0 + 0.35 * g.contrast * (h * 0x1.0p-32 - 0.5);
+        const double grain = 0.45 * g.contrast * (fine.sample(x, z, footprint) - 0.5);
+        double value = tile + grain;
+        // Grout: dark, faded out when the pixel is much wider than the joint (no aliasing).
+        const double joint = 0.5 * g.grout_m;
+        if (joint > 0 && edge < joint + 0.5 * footprint) {
+          const double inv_fp = 1.0 / std::max(footprint, 1e-9);
+          const double cover = std::min(1.0, 4 * joint * inv_fp);
+          const double w = std::clamp((joint + 0.5 * footprint - edge) * inv_fp, 0.0, 1.0);
+          value += (grout_level - value) * w * cover;
+        }
+        return static_cast<float>(g.albedo * value);
+      }
+      case GroundTexture::kAsphalt:
+        return static_cast<float>(g.albedo *
+                                  (1.0 + 0.9 * g.contrast * (fine.sample(x, z, footprint) - 0.5)));
+      case GroundTexture::kGravel:
+        return static_cast<float>(
+            g.albedo * (1.0 + 1.2 * g.contrast * (gravel.sample(x, z, footprint) - 0.5)));
+      case GroundTexture::kPlain:
+        return static_cast<float>(
+            g.albedo * (1.0 + 0.05 * g.contrast * (coarse.sample(x, z, footprint) - 0.5) +
+                        0.02 * g.contrast * (fine.sample(x, z, footprint) - 0.5)));
+    }
+    return static_cast<float>(g.albedo);
+  }
+
+  // Texture coordinates of a local hit point on a face (0,1: x faces; 2,3: y; 4,5: z).
+  static void face_coords(int face, const Vec3& l, double& s, double& t) {
+    switch (face >> 1) {
+      case 0:
+        s = l.z;
+        t = l.y;
+        break;
+      case 1:
+        s = l.x;
+        t = l.z;
+        break;
+      default:
+        s = l.x;
+        t = l.y;
+        break;
+    }
+  }
+
+  CameraPose pose_at(double t, FrameTruth& truth) const {
+    const MotionSpec& m = sc->motion;
+    double x = m.start_x, z = m.start_z, heading = m.heading_deg * kDeg;
+    double s = m.speed_mps * t;
+    if (m.path.empty()) {
+      x += s * std::sin(heading);
+      z += s * std::cos(heading);
+    } else {
+      double px = m.start_x, pz = m.start_z;
+      for (const Waypoint& w : m.path) {
+        const double len = std::hypot(w.x - px, w.z - pz);
+        if (len > 1e-9) heading = std::atan2(w.x - px, w.z - pz);
+        if (s <= len) {
+          const double a = len > 1e-9 ? s / len : 0;
+          x = px + a * (w.x - px);
+          z = pz + a * (w.z - pz);
+          s = -1;
+          break;
+        }
+        s -= len;
+        px = w.x;
+        pz = w.z;
+        x = px;
+        z = pz;
+      }
+    }
+    const double two_pi = 2 * std::numbers::pi;
+    const double sway = m.sway_m * std::sin(two_pi * 0.5 * m.step_hz * t);
+    const double bob = m.bob_m * std::sin(two_pi * m.step_hz * t);
+    const double pitch = m.pitch_deg + m.pitch_amplitude_deg * std::sin(two_pi * m.pitch_hz * t);
+    const double roll = m.roll_deg + m.roll_amplitude_deg * std::sin(two_pi * m.roll_hz * t);
+    const double yaw = m.yaw_amplitude_deg * std::sin(two_pi * m.yaw_hz * t);
+    truth.t_s = t;
+    truth.x_m = x;
+    truth.z_m = z;
+    truth.heading_deg = heading / kDeg;
+    truth.yaw_deg = yaw;
+    truth.roll_deg = roll;
+    truth.pitch_deg = pitch;
+
+    const double psi = heading + yaw * kDeg;
+    const double theta = (sc->rig.tilt_deg + pitch) * kDeg;
+    const double phi = roll * kDeg;
+    const Vec3 x0{std::cos(psi), 0, -std::sin(psi)}, y0{0, -1, 0},
+        z0{std::sin(psi), 0, std::cos(psi)};
+    const Vec3 z1 = std::cos(theta) * z0 + std::sin(theta) * y0;
+    const Vec3 y1 = std::cos(theta) * y0 - std::sin(theta) * z0;
+    CameraPose cam;
+    cam.x_axis = std::cos(phi) * x0 - std::sin(phi) * y1;
+    cam.y_axis = std::sin(phi) * x0 + std::cos(phi) * y1;
+    cam.z_axis = z1;
+    cam.centre = Vec3{x, sc->rig.height_m + bob, z} + sway * x0;
+    truth.camera_height_m = cam.centre.y;
+    // Ground line in the roll-compensated frame: d = (B / h) (n_xy (v - cy) + n_z f) with n the
+    // world down direction in camera coordinates.
+    const Vec3 down{0, -1, 0};
+    const double nx = dot(down, cam.x_axis), ny = dot(down, cam.y_axis), nz = dot(down, cam.z_axis);
+    const double hc = cam.centre.y;
+    truth.ground_a = baseline * std::hypot(nx, ny) / hc;
+    truth.ground_b = baseline * nz * f / hc - truth.ground_a * cy;
+    return cam;
+  }
+
+  // Ray-casts one camera into radiance[cam_index]; the left camera also writes the truth maps.
+  template <bool kTruth>
+  void cast(const CameraPose& cam, int cam_index, SimFrame& out) {
+    bound_prims(cam);
+    const ImagingSpec& im = sc->imaging;
+    const TruthSpec& tr = sc->truth;
+    const float ground_shade = shade_of({0, 1, 0}, light, im.ambient);
+    const double far2 = tr.far_limit_m * tr.far_limit_m;
+    const double fb = f * baseline;
+    const float scale = static_cast<float>(255.0 * im.exposure);
+    const float sky = static_cast<float>(255.0 * im.exposure * im.sky);
+    const double inv_f = 1.0 / f;
+    const double range2 = tr.alarm_range_m * tr.alarm_range_m;
+    const Vec3 du = inv_f * cam.x_axis;
+    for (int v = 0; v < height; ++v) {
+      const Vec3 row0 = cam.z_axis + ((v - cy) * inv_f) * cam.y_axis - (cx * inv_f) * cam.x_axis;
+      row_prims.clear();
+      row_pits.clear();
+      for (int i = 0; i < static_cast<int>(prims.size()); ++i) {
+        Prim& p = prims[i];
+        if (v < p.v0 || v > p.v1 || p.u1 < 0 || p.u0 >= width) continue;
+        p.row_dir = p.frame.dir_to_local(row0);
+        p.col_step = p.frame.dir_to_local(du);
+        (p.shape == Shape::kPit ? row_pits : row_prims).push_back(i);
+      }
+      float* rad = radiance[cam_index].ptr<float>(v);
+      float* disp = kTruth ? out.disparity.ptr<float>(v) : nullptr;
+      std::uint16_t* words = kTruth ? out.disparity_words.ptr<std::uint16_t>(v) : nullptr;
+      std::uint8_t* labels = kTruth ? out.labels.ptr<std::uint8_t>(v) : nullptr;
+      std::uint16_t* ids = kTruth ? out.object_ids.ptr<std::uint16_t>(v) : nullptr;
+      std::uint8_t* haz = kTruth ? hazard.ptr<std::uint8_t>(v) : nullptr;
+      for (int u = 0; u < width; ++u) {
+        const Vec3 d = row0 + static_cast<double>(u) * du;
+        Hit hit;
+        if (d.y < 0) hit.t = -cam.centre.y / d.y;
+        // Drop-offs: the ground hit falls into a pit's opening.
+        if (hit.t < kInf) {
+          for (int i : row_pits) {
+            const Prim& p = prims[i];
+            if (u < p.u0 || u > p.u1) continue;
+            const Vec3 ld = p.row_dir + static_cast<double>(u) * p.col_step;
+            const double lx = p.origin.x + hit.t * ld.x, lz = p.origin.z + hit.t * ld.z;
+            if (!inside_footprint(p, lx, lz)) continue;
+            trace_pit(p, p.origin, ld, hit.t, hit.t, hit.normal, hit.face);
+            hit.prim = i;
+            break;
+          }
+        }
+        for (int i : row_prims) {
+          const Prim& p = prims[i];
+          if (u < p.u0 || u > p.u1) continue;
+          const Vec3 ld = p.row_dir + static_cast<double>(u) * p.col_step;
+          if (p.shape == Shape::kBox) {
+            if (hit_box(p, p.origin, ld, hit.t, hit.face)) hit.prim = i;
+          } else if (hit_cylinder(p, p.origin, ld, hit.t, hit.normal, hit.face)) {
+            hit.prim = i;
+          }
+        }
+        const double len2 = dot(d, d);
+        if (hit.t == kInf || hit.t * hit.t * len2 > far2) {
+          rad[u] = sky;
+          if constexpr (kTruth) {
+            disp[u] = 0;
+            words[u] = 0;
+            labels[u] = static_cast<std::uint8_t>(TruthLabel::kFar);
+            ids[u] = 0;
+            haz[u] = 0;
+          }
+          continue;
+        }
+        const double len = std::sqrt(len2);
+        const double footprint = hit.t * len * inv_f;
+        const Vec3 pw = cam.centre + hit.t * d;
+        float value;
+        if (hit.prim < 0) {
+          // Footprint on the ground: widened by the incidence (at most 4x).
+          const double incidence = std::max(0.25 * len, -d.y);
+          value = ground_albedo(pw.x, pw.z, footprint * len / incidence) * ground_shade;
+        } else {
+          const Prim& p = prims[hit.prim];
+          const Vec3 ld = p.row_dir + static_cast<double>(u) * p.col_step;
+          const Vec3 lp = p.origin + hit.t * ld;
+          double s = 0, t = 0;
+          float shade;
+          if (p.shape == Shape::kBox) {
+            face_coords(hit.face, lp, s, t);
+            shade = p.face_shade[hit.face];
+          } else if (p.shape == Shape::kCylinder) {
+            if (hit.face == 0) {
+              s = std::atan2(lp.x, lp.z) * p.x1;
+              t = lp.y;
+            } else {
+              s = lp.x;
+              t = lp.z;
+            }
+            shade = shade_of(p.frame.dir_to_world(hit.normal), light, im.ambient);
+          } else {
+            face_coords(hit.face, lp, s, t);
+            shade = shade_of(p.frame.dir_to_world(hit.normal), light, im.ambient);
+          }
+          const float grain = fine.sample(s + p.tex_s, t + p.tex_t, footprint);
+          value = p.albedo * (0.55f + 0.9f * grain) * shade;
+        }
+        rad[u] = scale * value;
+        if constexpr (kTruth) {
+          const double dv = fb / hit.t;
+          disp[u] = static_cast<float>(dv);
+          words[u] = static_cast<std::uint16_t>(std::clamp(std::lround(8 * dv), 1L, 65535L));
+          const Prim* p = hit.prim >= 0 ? &prims[hit.prim] : nullptr;
+          ids[u] = p ? static_cast<std::uint16_t>(p->object + 1) : 0;
+          const double y = pw.y;
+          TruthLabel label = TruthLabel::kGround;
+          bool is_hazard = false;
+          if (y > tr.obstacle_tolerance_m) {
+            label = (p && p->hanging) ? TruthLabel::kHanging : TruthLabel::kObstacle;
+            is_hazard = !p || p->hazard_if_high;
+          } else if (y < -tr.dropoff_tolerance_m) {
+            label = TruthLabel::kDropOff;
+            is_hazard = true;
+          }
+          labels[u] = static_cast<std::uint8_t>(label);
+          const double hx = pw.x - cam.centre.x, hz = pw.z - cam.centre.z;
+          const bool in_range = hx * hx + hz * hz <= range2;
+          haz[u] = static_cast<std::uint8_t>((is_hazard ? 1 : 0) | (is_hazard && in_range ? 2 : 0));
+          if (p) ++obj_pixels[p->object];
+        }
+      }
+    }
+  }
+
+  // Regions are evaluated in the roll-compensated frame, as the ground stage does: a compensated
+  // pixel takes the truth of the raw pixel it comes from (nearest, rotate_disparity's mapping).
+  void region_truth(double roll_rad, SimFrame& out) {
+    FrameTruth& truth = out.truth;
+    const double c = std::cos(roll_rad), s = std::sin(roll_rad);
+    const double fb = f * baseline;
+    for (int r = 0; r < 3; ++r) {
+      const cv::Rect& rect = regions[r];
+      int analysed = 0, hazards = 0;
+      double nearest = kInf;
+      for (int v = rect.y; v < rect.y + rect.height; ++v) {
+        for (int u = rect.x; u < rect.x + rect.width; ++u) {
+          const int su = static_cast<int>(std::floor(cx + c * (u - cx) - s * (v - cy) + 0.5));
+          const int sv = static_cast<int>(std::floor(cy + s * (u - cx) + c * (v - cy) + 0.5));
+          if (static_cast<unsigned>(su) >= static_cast<unsigned>(width) ||
+              static_cast<unsigned>(sv) >= static_cast<unsigned>(height))
+            continue;
+          ++analysed;
+          const std::uint8_t h = hazard.ptr<std::uint8_t>(sv)[su];
+          if (h == 0) continue;
+          const int id = out.object_ids.ptr<std::uint16_t>(sv)[su];
+          if (id > 0) ++obj_region[id - 1][r];
+          if (h & 2) {
+            ++hazards;
+            if (id > 0) ++obj_region_in_range[id - 1][r];
+            if (r == 1) {
+              nearest = std::min(nearest, fb / out.disparity.ptr<float>(sv)[su]);
+            }
+          }
+        }
+      }
+      const double frac = analysed > 0 ? static_cast<double>(hazards) / analysed : 0.0;
+      truth.region_hazard_fraction[r] = frac;
+      truth.region_alarm[r] = analysed > 0 && frac >= sc->truth.alarm_fraction;
+      region_analysed[r] = analysed;
+      if (r == 1) {
+        truth.centre_distance_m =
+            nearest < kInf ? std::optional<double>(nearest) : std::optional<double>();
+      }
+    }
+  }
+
+  std::array<int, 3> region_analysed{};
+
+  void object_truth(const FrameTruth& pose_truth, FrameTruth& truth) {
+    int visible = 0;
+    for (std::size_t i = 0; i < prims.size(); ++i) visible += obj_pixels[i] > 0;
+    truth.objects.resize(static_cast<std::size_t>(visible));
+    int k = 0;
+    for (std::size_t i = 0; i < prims.size(); ++i) {
+      if (obj_pixels[i] == 0) continue;
+      const ObjectSpec& o = sc->objects[i];
+      const Prim& p = prims[i];
+      ObjectTruth& ot = truth.objects[static_cast<std::size_t>(k++)];
+      ot.id = static_cast<int>(i);
+      ot.name = o.name;
+      ot.kind = kind_name(o.kind);
+      ot.hanging = p.hanging;
+      ot.dropoff = p.shape == Shape::kPit;
+      ot.height_m = p.hanging ? p.y0 : ot.dropoff ? -p.y0 : p.y1;
+      ot.distance_m = footprint_distance(p, pose_truth.x_m, pose_truth.z_m);
+      ot.pixels = obj_pixels[i];
+      ot.region_pixels = obj_region[i];
+      ot.in_range = false;
+      for (int r = 0; r < 3; ++r) {
+        if (region_analysed[r] > 0 &&
+            static_cast<double>(obj_region_in_range[i][r]) / region_analysed[r] >=
+                sc->truth.alarm_fraction &&
+            obj_region_in_range[i][r] > 0) {
+          ot.in_range = true;
+        }
+      }
+    }
+  }
+
+  void finish_image(int cam_index, int frame_index, cv::Mat& image) {
+    const ImagingSpec& im = sc->imaging;
+    cv::Mat& src = radiance[cam_index];
+    cv::Mat& dst = blurred[cam_index];
+    if (im.blur_sigma > 0) {
+      cv::GaussianBlur(src, dst, cv::Size(0, 0), im.blur_sigma, im.blur_sigma,
+                       cv::BORDER_REPLICATE);
+    } else {
+      src.copyTo(dst);
+    }
+    const bool has_noise = im.noise_sigma > 0;
+    if (has_noise) {
+      cv::RNG rng(detail::mix64(sc->seed * 0x9E3779B97F4A7C15ull +
+                                static_cast<std::uint64_t>(frame_index) * 2 +
+                                static_cast<std::uint64_t>(cam_index)));
+      rng.fill(noise[cam_index], cv::RNG::NORMAL, 0.0, im.noise_sigma);
+    }
+    const float gain = cam_index == 0 ? 1.0f : static_cast<float>(im.right_gain);
+    const float offset = cam_index == 0 ? 0.0f : static_cast<float>(im.right_offset);
+    image.create(height, width, CV_8UC1);
+    for (int v = 0; v < height; ++v) {
+      const float* b = dst.ptr<float>(v);
+      const float* vg = vignette.ptr<float>(v);
+      const float* n = noise[cam_index].ptr<float>(v);
+      std::uint8_t* o = image.ptr<std::uint8_t>(v);
+      for (int u = 0; u < width; ++u) {
+        const float x = gain * vg[u] * b[u] + offset + (has_noise ? n[u] : 0.0f);
+        o[u] = cv::saturate_cast<std::uint8_t>(x);
+      }
+    }
+  }
+
+  void render(int index, SimFrame& out) {
+    if (index < 0 || index >= sc->frames) {
+      throw Error(fmt::format("sim: frame {} is outside 0..{}", index, sc->frames - 1));
+    }
+    FrameTruth& truth = out.truth;
+    truth.frame = index;
+    const double t = index / sc->fps;
+    const CameraPose left = pose_at(t, truth);
+    CameraPose right = left;
+    right.centre = left.centre + baseline * left.x_axis;
+    place_prims(t);
+    out.disparity.create(height, width, CV_32FC1);
+    out.disparity_words.create(height, width, CV_16UC1);
+    out.labels.create(height, width, CV_8UC1);
+    out.object_ids.create(height, width, CV_16UC1);
+    std::fill(obj_pixels.begin(), obj_pixels.end(), 0);
+    std::fill(obj_region.begin(), obj_region.end(), std::array<int, 3>{});
+    std::fill(obj_region_in_range.begin(), obj_region_in_range.end(), std::array<int, 3>{});
+    cast<true>(left, 0, out);
+    cast<false>(right, 1, out);
+    region_truth(truth.roll_deg * kDeg, out);
+    object_truth(truth, truth);
+    finish_image(0, index, out.left);
+    finish_image(1, index, out.right);
+  }
+};
+
+Renderer::Renderer(std::shared_ptr<const Scenario> scenario)
+    : impl_(std::make_unique<Impl>(std::move(scenario))) {}
+Renderer::~Renderer() = default;
+
+int Renderer::frame_count() const {
+  return impl_->sc->frames;
+}
+double Renderer::fps() const {
+  return impl_->sc->fps;
+}
+cv::Size Renderer::size() const {
+  return {impl_->width, impl_->height};
+}
+std::string Renderer::name() const {
+  return impl_->sc->name;
+}
+const Scenario& Renderer::scenario() const {
+  return *impl_->sc;
+}
+
+calib::StereoCalibration Renderer::calibration() const {
+  const RigSpec& r = impl_->sc->rig;
+  return calib::rectified_calibration(r.width, r.height, r.focal_px, r.cx, r.cy, r.baseline_m,
+                                      r.height_m, r.tilt_deg);
+}
+
+ground::CameraGeometry Renderer::geometry() const {
+  const RigSpec& r = impl_->sc->rig;
+  ground::CameraGeometry g;
+  g.focal_px = r.focal_px;
+  g.cx = r.cx;
+  g.cy = r.cy;
+  g.baseline_m = r.baseline_m;
+  g.height_m = r.height_m;
+  g.tilt_rad = r.tilt_deg * kDeg;
+  g.width = r.width;
+  g.height = r.height;
+  return g;
+}
+
+void Renderer::render(int index, SimFrame& out) {
+  impl_->render(index, out);
+}
+
+}  // namespace glasses::sim
