@@ -4,6 +4,7 @@
 # image sizes of the glasses. Writes build/synth/summary.json (one object per config: lut, ff,
 # ramb16, ramb8, dsp, logic_levels, ...) and prints a table. Logs: build/synth/<config>.log.
 # Usage: scripts/synth.sh [config ...]   configs: WxH_D<d>[_<window>], e.g. 640x480_D64
+#        SYNTH_SUMMARY_ONLY=1 scripts/synth.sh [config ...]   rebuild the summary from earlier runs
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 rtl="$root/rtl"
@@ -21,6 +22,7 @@ if [ "${#configs[@]}" -eq 0 ]; then
 fi
 
 for cfg in "${configs[@]}"; do
+  [ "${SYNTH_SUMMARY_ONLY:-0}" = 1 ] && break
   size="${cfg%%_*}"; rest="${cfg#*_D}"
   w="${size%x*}"; h="${size#*x}"; d="${rest%%_*}"
   win="9x7"; [[ "$rest" == *_* ]] && win="${rest#*_}"

@@ -379,13 +379,13 @@ TEST(SimScenario, StandardScenariosLoadAndRender) {
     r.render(r.frame_count() / 2, f);
     EXPECT_EQ(f.left.size(), cv::Size(320, 240)) << e.path();
     EXPECT_GT(cv::norm(f.left, cv::NORM_L1), 0) << e.path();
-    if (e.path().stem() == "free_walk") {
+    if (e.path().stem().string().rfind("free_walk", 0) == 0) {
       EXPECT_GE(r.frame_count(), 1200);
       EXPECT_TRUE(r.scenario().objects.empty());
     }
     ++count;
   }
-  EXPECT_EQ(count, 8);
+  EXPECT_EQ(count, 10);
 }
 
 }  // namespace

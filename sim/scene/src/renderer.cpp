@@ -208,6 +208,40 @@ double footprint_distance(const Prim& p, double wx, double wz) {
   return std::hypot(dx, dz);
 }
 
+// floor(x) for |x| < 2^31 without a libm call.
+inline int floor_int(double x) {
+  const int i = static_cast<int>(x);
+  return i - (x < i);
+}
+
+/// Quantiles of the standard normal distribution at (i + 0.5) / kNormalTableSize, rescaled to
+/// unit variance: indexed by 12 random bits they give Gaussian sensor noise (|z| <= 3.7).
+constexpr int kNormalBits = 12;
+constexpr int kNormalTableSize = 1 << kNormalBits;
+const std::array<float, kNormalTableSize>& normal_table() {
+  static const std::array<float, kNormalTableSize> table = [] {
+    std::array<double, kNormalTableSize> z{};
+    double sum2 = 0;
+    for (int i = 0; i < kNormalTableSize; ++i) {
+      const double p = (i + 0.5) / kNormalTableSize;
+      double lo = -8, hi = 8;  // Phi(z) = erfc(-z / sqrt 2) / 2 is increasing: bisection
+      for (int it = 0; it < 50; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (0.5 * std::erfc(-mid / std::numbers::sqrt2) < p ? lo : hi) = mid;
+      }
+      z[static_cast<std::size_t>(i)] = 0.5 * (lo + hi);
+      sum2 += z[static_cast<std::size_t>(i)] * z[static_cast<std::size_t>(i)];
+    }
+    const double norm = 1.0 / std::sqrt(sum2 / kNormalTableSize);
+    std::array<float, kNormalTableSize> t{};
+    for (int i = 0; i < kNormalTableSize; ++i) {
+      t[static_cast<std::size_t>(i)] = static_cast<float>(z[static_cast<std::size_t>(i)] * norm);
+    }
+    return t;
+  }();
+  return table;
+}
+
 float shade_of(const Vec3& n, const Vec3& light, double ambient) {
   return static_cast<float>(ambient + (1 - ambient) * std::max(0.0, dot(n, light)));
 }
@@ -219,7 +253,6 @@ struct Renderer::Impl {
   int width = 0, height = 0;
   double f = 0, cx = 0, cy = 0, baseline = 0;
   detail::Texture fine, coarse, gravel;
-  double inv_tile = 1, grout_level = 1;
   std::uint32_t tile_seed = 0;
   Vec3 light;
   std::vector<Prim> prims;
@@ -228,7 +261,9 @@ struct Renderer::Impl {
   std::vector<std::array<int, 3>> obj_region, obj_region_in_range;
   std::vector<double> obj_distance;
   std::array<cv::Rect, 3> regions;
-  cv::Mat radiance[2], blurred[2], noise[2], vignette, hazard;
+  cv::Mat radiance[2], blurred[2], vignette, hazard;
+  std::vector<float> blur_kernel;  // 2 r + 1 weights (cv::getGaussianKernel's size and weights)
+  std::vector<float> row_sum, row_noise;
 
   explicit Impl(std::shared_ptr<const Scenario> s) : sc(std::move(s)) {
     if (!sc) throw Error("sim::Renderer: no scenario");
@@ -242,8 +277,21 @@ struct Renderer::Impl {
     fine = detail::Texture::value_noise(1024, 0.004, detail::mix64(sc->seed * 3 + 1));
     coarse = detail::Texture::value_noise(256, 0.05, detail::mix64(sc->seed * 3 + 2));
     gravel = detail::Texture::gravel(1024, 0.004, detail::mix64(sc->seed * 3 + 3));
-    inv_tile = 1.0 / sc->ground.tile_size_m;
-    grout_level = 1.0 - 0.55 * std::min(1.0, sc->ground.contrast);
+    {
+      const GroundSpec& g = sc->ground;
+      gc.albedo = static_cast<float>(g.albedo);
+      gc.tile_size = static_cast<float>(g.tile_size_m);
+      gc.inv_tile = 1.0 / g.tile_size_m;
+      gc.tile_contrast = static_cast<float>(0.35 * g.contrast);
+      gc.joint = static_cast<float>(0.5 * g.grout_m);
+      gc.grout = static_cast<float>(1.0 - 0.55 * std::min(1.0, g.contrast));
+      const double grain = g.texture == GroundTexture::kTiles     ? 0.45
+                           : g.texture == GroundTexture::kAsphalt ? 0.9
+                           : g.texture == GroundTexture::kGravel  ? 1.2
+                                                                  : 0.02;
+      gc.grain = static_cast<float>(grain * g.contrast);
+      gc.coarse = static_cast<float>(0.05 * g.contrast);
+    }
     tile_seed = static_cast<std::uint32_t>(detail::mix64(sc->seed + 77));
     const auto& l = sc->imaging.light_direction;
     const double ln = std::hypot(l[0], l[1], l[2]);
@@ -277,8 +325,22 @@ struct Renderer::Impl {
     for (int c = 0; c < 2; ++c) {
       radiance[c].create(height, width, CV_32F);
       blurred[c].create(height, width, CV_32F);
-      noise[c].create(height, width, CV_32F);
     }
+    // Gaussian kernel as OpenCV builds it for float images: size round(8 sigma + 1) | 1.
+    const double sigma = sc->imaging.blur_sigma;
+    const int radius =
+        sigma > 0 ? std::min((static_cast<int>(std::lround(sigma * 8 + 1)) | 1) / 2, width - 1) : 0;
+    std::vector<double> weights(static_cast<std::size_t>(2 * radius + 1), 1.0);
+    double weight_sum = 0;
+    for (int k = -radius; k <= radius; ++k) {
+      if (sigma > 0)
+        weights[static_cast<std::size_t>(k + radius)] = std::exp(-k * k / (2 * sigma * sigma));
+      weight_sum += weights[static_cast<std::size_t>(k + radius)];
+    }
+    for (double w : weights) blur_kernel.push_back(static_cast<float>(w / weight_sum));
+    row_sum.assign(static_cast<std::size_t>(width), 0.0f);
+    row_noise.assign(static_cast<std::size_t>(width), 0.0f);
+    (void)normal_table();
     hazard.create(height, width, CV_8U);
   }
 
@@ -418,47 +480,45 @@ struct Renderer::Impl {
     }
   }
 
-  float ground_albedo(double x, double z, double footprint) const {
-    const GroundSpec& g = sc->ground;
-    switch (g.texture) {
-      case GroundTexture::kTiles: {
-        const double ts = g.tile_size_m;
-        const double X = x * inv_tile, Z = z * inv_tile;
-        int ix = static_cast<int>(X), iz = static_cast<int>(Z);
-        ix -= X < ix;
-        iz -= Z < iz;
-        const double fx = (X - ix) * ts, fz = (Z - iz) * ts;
-        const double edge = std::min(std::min(fx, ts - fx), std::min(fz, ts - fz));
-        std::uint32_t h = static_cast<std::uint32_t>(ix) * 0x9E3779B1u ^
-                          static_cast<std::uint32_t>(iz) * 0x85EBCA77u ^ tile_seed;
-        h ^= h >> 15;
-        h *= 0x2C1B3C6Du;
-        h ^= h >> 12;
-        const double tile = 1.0 + 0.35 * g.contrast * (h * 0x1.0p-32 - 0.5);
-        const double grain = 0.45 * g.contrast * (fine.sample(x, z, footprint) - 0.5);
-        double value = tile + grain;
-        // Grout: dark, faded out when the pixel is much wider than the joint (no aliasing).
-        const double joint = 0.5 * g.grout_m;
-        if (joint > 0 && edge < joint + 0.5 * footprint) {
-          const double inv_fp = 1.0 / std::max(footprint, 1e-9);
-          const double cover = std::min(1.0, 4 * joint * inv_fp);
-          const double w = std::clamp((joint + 0.5 * footprint - edge) * inv_fp, 0.0, 1.0);
-          value += (grout_level - value) * w * cover;
-        }
-        return static_cast<float>(g.albedo * value);
-      }
-      case GroundTexture::kAsphalt:
-        return static_cast<float>(g.albedo *
-                                  (1.0 + 0.9 * g.contrast * (fine.sample(x, z, footprint) - 0.5)));
-      case GroundTexture::kGravel:
-        return static_cast<float>(
-            g.albedo * (1.0 + 1.2 * g.contrast * (gravel.sample(x, z, footprint) - 0.5)));
-      case GroundTexture::kPlain:
-        return static_cast<float>(
-            g.albedo * (1.0 + 0.05 * g.contrast * (coarse.sample(x, z, footprint) - 0.5) +
-                        0.02 * g.contrast * (fine.sample(x, z, footprint) - 0.5)));
+  /// Ground albedo constants (float) of the scenario's texture.
+  struct GroundConstants {
+    float albedo = 0, tile_size = 1, tile_contrast = 0, grain = 0, coarse = 0;
+    float joint = 0, grout = 0;
+    double inv_tile = 1;
+  } gc;
+
+  template <GroundTexture kTexture>
+  float ground_albedo(double x, double z, float footprint) const {
+    if constexpr (kTexture == GroundTexture::kTiles) {
+      const double X = x * gc.inv_tile, Z = z * gc.inv_tile;
+      int ix = static_cast<int>(X), iz = static_cast<int>(Z);
+      ix -= X < ix;
+      iz -= Z < iz;
+      const float ts = gc.tile_size;
+      const float fx = static_cast<float>(X - ix) * ts, fz = static_cast<float>(Z - iz) * ts;
+      const float edge = std::min(std::min(fx, ts - fx), std::min(fz, ts - fz));
+      std::uint32_t h = static_cast<std::uint32_t>(ix) * 0x9E3779B1u ^
+                        static_cast<std::uint32_t>(iz) * 0x85EBCA77u ^ tile_seed;
+      h ^= h >> 15;
+      h *= 0x2C1B3C6Du;
+      h ^= h >> 12;
+      const float tile = 1.0f + gc.tile_contrast * (static_cast<float>(h >> 8) * 0x1.0p-24f - 0.5f);
+      float value = tile + gc.grain * (fine.sample(x, z, footprint) - 0.5f);
+      // Grout: dark, faded out when the pixel is much wider than the joint (no aliasing);
+      // w = 0 outside the joint band.
+      const float inv_fp = 1.0f / std::max(footprint, 1e-9f);
+      const float cover = std::min(1.0f, 4 * gc.joint * inv_fp);
+      const float w = std::clamp((gc.joint + 0.5f * footprint - edge) * inv_fp, 0.0f, 1.0f);
+      value += (gc.grout - value) * w * cover;
+      return gc.albedo * value;
+    } else if constexpr (kTexture == GroundTexture::kAsphalt) {
+      return gc.albedo * (1.0f + gc.grain * (fine.sample(x, z, footprint) - 0.5f));
+    } else if constexpr (kTexture == GroundTexture::kGravel) {
+      return gc.albedo * (1.0f + gc.grain * (gravel.sample(x, z, footprint) - 0.5f));
+    } else {
+      return gc.albedo * (1.0f + gc.coarse * (coarse.sample(x, z, footprint) - 0.5f) +
+                          gc.grain * (fine.sample(x, z, footprint) - 0.5f));
     }
-    return static_cast<float>(g.albedo);
   }
 
   // Texture coordinates of a local hit point on a face (0,1: x faces; 2,3: y; 4,5: z).
@@ -545,6 +605,20 @@ struct Renderer::Impl {
   // Ray-casts one camera into radiance[cam_index]; the left camera also writes the truth maps.
   template <bool kTruth>
   void cast(const CameraPose& cam, int cam_index, SimFrame& out) {
+    switch (sc->ground.texture) {
+      case GroundTexture::kTiles:
+        return cast<kTruth, GroundTexture::kTiles>(cam, cam_index, out);
+      case GroundTexture::kAsphalt:
+        return cast<kTruth, GroundTexture::kAsphalt>(cam, cam_index, out);
+      case GroundTexture::kGravel:
+        return cast<kTruth, GroundTexture::kGravel>(cam, cam_index, out);
+      case GroundTexture::kPlain:
+        return cast<kTruth, GroundTexture::kPlain>(cam, cam_index, out);
+    }
+  }
+
+  template <bool kTruth, GroundTexture kTexture>
+  void cast(const CameraPose& cam, int cam_index, SimFrame& out) {
     bound_prims(cam);
     const ImagingSpec& im = sc->imaging;
     const TruthSpec& tr = sc->truth;
@@ -554,6 +628,7 @@ struct Renderer::Impl {
     const float scale = static_cast<float>(255.0 * im.exposure);
     const float sky = static_cast<float>(255.0 * im.exposure * im.sky);
     const double inv_f = 1.0 / f;
+    const float inv_f_float = static_cast<float>(inv_f);
     const double range2 = tr.alarm_range_m * tr.alarm_range_m;
     const Vec3 du = inv_f * cam.x_axis;
     for (int v = 0; v < height; ++v) {
@@ -612,14 +687,14 @@ struct Renderer::Impl {
           }
           continue;
         }
-        const double len = std::sqrt(len2);
-        const double footprint = hit.t * len * inv_f;
+        const float len = std::sqrt(static_cast<float>(len2));
+        const float footprint = static_cast<float>(hit.t) * len * inv_f_float;
         const Vec3 pw = cam.centre + hit.t * d;
         float value;
         if (hit.prim < 0) {
           // Footprint on the ground: widened by the incidence (at most 4x).
-          const double incidence = std::max(0.25 * len, -d.y);
-          value = ground_albedo(pw.x, pw.z, footprint * len / incidence) * ground_shade;
+          const float incidence = std::max(0.25f * len, static_cast<float>(-d.y));
+          value = ground_albedo<kTexture>(pw.x, pw.z, footprint * len / incidence) * ground_shade;
         } else {
           const Prim& p = prims[hit.prim];
           const Vec3 ld = p.row_dir + static_cast<double>(u) * p.col_step;
@@ -649,7 +724,8 @@ struct Renderer::Impl {
         if constexpr (kTruth) {
           const double dv = fb / hit.t;
           disp[u] = static_cast<float>(dv);
-          words[u] = static_cast<std::uint16_t>(std::clamp(std::lround(8 * dv), 1L, 65535L));
+          words[u] = static_cast<std::uint16_t>(
+              std::max(1, static_cast<int>(std::min(8 * dv + 0.5, 65535.0))));
           const Prim* p = hit.prim >= 0 ? &prims[hit.prim] : nullptr;
           ids[u] = p ? static_cast<std::uint16_t>(p->object + 1) : 0;
           const double y = pw.y;
@@ -684,8 +760,8 @@ struct Renderer::Impl {
       double nearest = kInf;
       for (int v = rect.y; v < rect.y + rect.height; ++v) {
         for (int u = rect.x; u < rect.x + rect.width; ++u) {
-          const int su = static_cast<int>(std::floor(cx + c * (u - cx) - s * (v - cy) + 0.5));
-          const int sv = static_cast<int>(std::floor(cy + s * (u - cx) + c * (v - cy) + 0.5));
+          const int su = floor_int(cx + c * (u - cx) - s * (v - cy) + 0.5);
+          const int sv = floor_int(cy + s * (u - cx) + c * (v - cy) + 0.5);
           if (static_cast<unsigned>(su) >= static_cast<unsigned>(width) ||
               static_cast<unsigned>(sv) >= static_cast<unsigned>(height))
             continue;
@@ -747,36 +823,70 @@ struct Renderer::Impl {
     }
   }
 
+  // Blur (separable, replicated border), vignetting, right gain/offset, sensor noise, 8 bits.
   void finish_image(int cam_index, int frame_index, cv::Mat& image) {
     const ImagingSpec& im = sc->imaging;
-    cv::Mat& src = radiance[cam_index];
-    cv::Mat& dst = blurred[cam_index];
-    if (im.blur_sigma > 0) {
-      cv::GaussianBlur(src, dst, cv::Size(0, 0), im.blur_sigma, im.blur_sigma,
-                       cv::BORDER_REPLICATE);
-    } else {
-      src.copyTo(dst);
+    const cv::Mat& src = radiance[cam_index];
+    cv::Mat& horizontal = blurred[cam_index];
+    const int r = static_cast<int>(blur_kernel.size()) / 2;
+    const float* w = blur_kernel.data();
+    for (int v = 0; v < height; ++v) {
+      const float* in = src.ptr<float>(v);
+      float* out = horizontal.ptr<float>(v);
+      for (int u = 0; u < std::min(r, width); ++u) out[u] = blurred_at(in, u, r, w);
+      for (int u = r; u < width - r; ++u) out[u] = w[0] * in[u - r];
+      for (int k = 1; k <= 2 * r; ++k) {
+        const float wk = w[k];
+        const float* shifted = in - r + k;
+        for (int u = r; u < width - r; ++u) out[u] += wk * shifted[u];
+      }
+      for (int u = std::max(r, width - r); u < width; ++u) out[u] = blurred_at(in, u, r, w);
     }
     const bool has_noise = im.noise_sigma > 0;
-    if (has_noise) {
-      cv::RNG rng(detail::mix64(sc->seed * 0x9E3779B97F4A7C15ull +
-                                static_cast<std::uint64_t>(frame_index) * 2 +
-                                static_cast<std::uint64_t>(cam_index)));
-      rng.fill(noise[cam_index], cv::RNG::NORMAL, 0.0, im.noise_sigma);
-    }
+    const std::uint64_t noise_key = detail::mix64(sc->seed * 0x9E3779B97F4A7C15ull +
+                                                  static_cast<std::uint64_t>(frame_index) * 2 +
+                                                  static_cast<std::uint64_t>(cam_index));
+    const auto& normal = normal_table();
+    const float sigma = static_cast<float>(im.noise_sigma);
     const float gain = cam_index == 0 ? 1.0f : static_cast<float>(im.right_gain);
     const float offset = cam_index == 0 ? 0.0f : static_cast<float>(im.right_offset);
     image.create(height, width, CV_8UC1);
+    float* sum = row_sum.data();
+    float* noise = row_noise.data();
     for (int v = 0; v < height; ++v) {
-      const float* b = dst.ptr<float>(v);
+      {
+        const float* in = horizontal.ptr<float>(std::clamp(v - r, 0, height - 1));
+        for (int u = 0; u < width; ++u) sum[u] = w[0] * in[u];
+      }
+      for (int k = 1; k <= 2 * r; ++k) {
+        const float* in = horizontal.ptr<float>(std::clamp(v - r + k, 0, height - 1));
+        const float wk = w[k];
+        for (int u = 0; u < width; ++u) sum[u] += wk * in[u];
+      }
+      if (has_noise) {
+        // Counter-based: 12 bits of one hash per pixel, 5 pixels per hash.
+        for (int u = 0; u < width;) {
+          std::uint64_t h = detail::mix64(noise_key + static_cast<std::uint64_t>(v * width + u));
+          for (int j = 0; j < 5 && u < width; ++j, ++u, h >>= kNormalBits) {
+            noise[u] = sigma * normal[h & (kNormalTableSize - 1)];
+          }
+        }
+      } else {
+        std::fill(row_noise.begin(), row_noise.end(), 0.0f);
+      }
       const float* vg = vignette.ptr<float>(v);
-      const float* n = noise[cam_index].ptr<float>(v);
       std::uint8_t* o = image.ptr<std::uint8_t>(v);
       for (int u = 0; u < width; ++u) {
-        const float x = gain * vg[u] * b[u] + offset + (has_noise ? n[u] : 0.0f);
-        o[u] = cv::saturate_cast<std::uint8_t>(x);
+        o[u] = cv::saturate_cast<std::uint8_t>(gain * vg[u] * sum[u] + offset + noise[u]);
       }
     }
+  }
+
+  // One horizontally blurred value with the border replicated.
+  [[nodiscard]] float blurred_at(const float* in, int u, int r, const float* w) const {
+    float acc = 0;
+    for (int k = -r; k <= r; ++k) acc += w[k + r] * in[std::clamp(u + k, 0, width - 1)];
+    return acc;
   }
 
   void render(int index, SimFrame& out) {

@@ -44,9 +44,10 @@ void normalise(cv::Mat& img) {
 
 }  // namespace
 
-void Texture::build_levels() {
-  while (levels_.back().cols > 4) {
-    const cv::Mat& src = levels_.back();
+void Texture::build_levels(const cv::Mat& finest) {
+  std::vector<cv::Mat> mats{finest};
+  while (mats.back().cols > 4) {
+    const cv::Mat& src = mats.back();
     const int n = src.cols / 2;
     cv::Mat dst(n, n, CV_32F);
     for (int y = 0; y < n; ++y) {
@@ -56,11 +57,40 @@ void Texture::build_levels() {
       for (int x = 0; x < n; ++x)
         o[x] = 0.25f * (a[2 * x] + a[2 * x + 1] + b[2 * x] + b[2 * x + 1]);
     }
-    levels_.push_back(dst);
+    mats.push_back(dst);
   }
-  last_level_ = static_cast<int>(levels_.size()) - 1;
-  scales_.clear();
-  for (int k = 0; k <= last_level_; ++k) scales_.push_back(inv_texel_ / (1 << k));
+  last_level_ = static_cast<int>(mats.size()) - 1;
+  level_factor_ = static_cast<float>(inv_texel_ / 1.5);
+  // Every level starts on a 64-byte boundary and fills whole 8x8 blocks.
+  auto padded = [](int n) { return static_cast<std::size_t>(std::max(n, 8)); };
+  std::size_t total = 64;
+  for (const cv::Mat& m : mats) total += padded(m.cols) * padded(m.cols);
+  storage_.assign(total, 0);
+  const auto base = reinterpret_cast<std::uintptr_t>(storage_.data());
+  std::size_t offset = (64 - base % 64) % 64;
+  levels_.clear();
+  for (int k = 0; k <= last_level_; ++k) {
+    const cv::Mat& m = mats[static_cast<std::size_t>(k)];
+    const int n = m.cols;
+    std::uint8_t* out = storage_.data() + offset;
+    Level l;
+    l.texels = out;
+    l.mask = static_cast<std::uint32_t>(n - 1);
+    l.block_row = static_cast<std::uint32_t>(8 * padded(n));
+    l.scale = inv_texel_ / (1 << k);
+    for (int y = 0; y < n; ++y) {
+      const float* row = m.ptr<float>(y);
+      const std::size_t r =
+          static_cast<std::size_t>(y >> 3) * l.block_row + (static_cast<std::size_t>(y & 7) << 3);
+      for (int x = 0; x < n; ++x) {
+        const float value = std::clamp(row[x], 0.0f, 1.0f) * 255.0f + 0.5f;
+        out[r + (static_cast<std::size_t>(x >> 3) << 6) + static_cast<std::size_t>(x & 7)] =
+            static_cast<std::uint8_t>(value);
+      }
+    }
+    levels_.push_back(l);
+    offset += padded(n) * padded(n);
+  }
 }
 
 Texture Texture::value_noise(int size, double texel_m, std::uint64_t seed) {
@@ -73,8 +103,7 @@ Texture Texture::value_noise(int size, double texel_m, std::uint64_t seed) {
     add_octave(img, cell, 1.0f, mix64(seed + 17 * k + 1));
   }
   normalise(img);
-  t.levels_.push_back(img);
-  t.build_levels();
+  t.build_levels(img);
   return t;
 }
 
@@ -111,8 +140,7 @@ Texture Texture::gravel(int size, double texel_m, std::uint64_t seed) {
   add_octave(fine, 2, 1.0f, mix64(seed + 104));
   img += 0.12 * (fine - 0.5);
   normalise(img);
-  t.levels_.push_back(img);
-  t.build_levels();
+  t.build_levels(img);
   return t;
 }
 
