@@ -9,6 +9,7 @@
 #include <limits>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
+#include <utility>
 
 #include "glasses/sim/scenario.hpp"
 #include "glasses/sim/scene.hpp"
@@ -36,6 +37,9 @@ inline Vec3 operator*(double s, Vec3 a) {
 }
 inline double dot(Vec3 a, Vec3 b) {
   return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+inline Vec3 cross(Vec3 a, Vec3 b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
 
 /// A pose of one camera: centre and axes (x right, y down, z forward) in world coordinates.
@@ -77,6 +81,7 @@ struct Prim {
   float face_shade[6]{};       // box faces -x, +x, -y, +y, -z, +z
   // Per camera: screen rectangle (inclusive) and local ray origin; per row: local ray direction.
   int u0 = 0, u1 = -1, v0 = 0, v1 = -1;
+  int row_u0 = 0, row_u1 = -1;  // columns of the current row whose rays may meet the box
   Vec3 origin, row_dir, col_step;
 };
 
@@ -256,7 +261,8 @@ struct Renderer::Impl {
   std::uint32_t tile_seed = 0;
   Vec3 light;
   std::vector<Prim> prims;
-  std::vector<int> row_prims, row_pits;  // active in the current row (indices)
+  std::vector<int> row_prims, row_pits;        // active in the current row (indices)
+  std::vector<std::pair<int, int>> row_spans;  // their column spans in the current row
   std::vector<int> obj_pixels;
   std::vector<std::array<int, 3>> obj_region, obj_region_in_range;
   std::vector<double> obj_distance;
@@ -264,6 +270,10 @@ struct Renderer::Impl {
   cv::Mat radiance[2], blurred[2], vignette, hazard;
   std::vector<float> blur_kernel;  // 2 r + 1 weights (cv::getGaussianKernel's size and weights)
   std::vector<float> row_sum, row_noise;
+  // Ground pass of one row (columns no prim can reach): hit point, footprint, far flag.
+  std::vector<double> ground_x, ground_y, ground_z, ground_t;
+  std::vector<float> ground_footprint;
+  std::vector<std::uint8_t> ground_far;
 
   explicit Impl(std::shared_ptr<const Scenario> s) : sc(std::move(s)) {
     if (!sc) throw Error("sim::Renderer: no scenario");
@@ -304,6 +314,7 @@ struct Renderer::Impl {
     obj_distance.assign(n, kInf);
     row_prims.reserve(prims.size());
     row_pits.reserve(prims.size());
+    row_spans.reserve(prims.size());
     for (int r = 0; r < 3; ++r) {
       const auto& g = sc->truth.regions[r];
       const int c0 = static_cast<int>(std::floor(g[0] * width));
@@ -340,6 +351,10 @@ struct Renderer::Impl {
     for (double w : weights) blur_kernel.push_back(static_cast<float>(w / weight_sum));
     row_sum.assign(static_cast<std::size_t>(width), 0.0f);
     row_noise.assign(static_cast<std::size_t>(width), 0.0f);
+    for (auto* buffer : {&ground_x, &ground_y, &ground_z, &ground_t})
+      buffer->assign(static_cast<std::size_t>(width), 0.0);
+    ground_footprint.assign(static_cast<std::size_t>(width), 0.0f);
+    ground_far.assign(static_cast<std::size_t>(width), 0);
     (void)normal_table();
     hazard.create(height, width, CV_8U);
   }
@@ -443,41 +458,108 @@ struct Renderer::Impl {
     }
   }
 
-  // Screen rectangle of each prim for one camera (a conservative bound from the 8 corners).
+  // Screen rectangle of each prim for one camera: a conservative bound from the projections of the
+  // 8 corners in front of the camera and of the points where the box edges cross the near plane
+  // (camera depth kNearDepth, below the smallest hit distance of a ray, whose depth is its t).
+  // A box entirely behind the camera gets an empty rectangle.
   void bound_prims(const CameraPose& cam) {
     for (Prim& p : prims) {
       p.origin = p.frame.to_local(cam.centre);
-      bool behind = false;
-      double umin = kInf, umax = -kInf, vmin = kInf, vmax = -kInf;
+      Vec3 rel[8];
+      double depth[8];
       for (int k = 0; k < 8; ++k) {
         const Vec3 local{(k & 1) ? p.x1 : p.x0, (k & 2) ? p.y1 : p.y0, (k & 4) ? p.z1 : p.z0};
         const Vec3 w{p.frame.px + p.frame.c * local.x + p.frame.s * local.z, local.y,
                      p.frame.pz - p.frame.s * local.x + p.frame.c * local.z};
-        const Vec3 rel = w - cam.centre;
-        const double zc = dot(rel, cam.z_axis);
-        if (zc < 1e-3) {
-          behind = true;
-          break;
-        }
-        const double u = cx + f * dot(rel, cam.x_axis) / zc;
-        const double v = cy + f * dot(rel, cam.y_axis) / zc;
+        const Vec3 r = w - cam.centre;
+        rel[k] = {dot(r, cam.x_axis), dot(r, cam.y_axis), dot(r, cam.z_axis)};
+        depth[k] = rel[k].z;
+      }
+      double umin = kInf, umax = -kInf, vmin = kInf, vmax = -kInf;
+      auto include = [&](const Vec3& c) {
+        const double u = cx + f * c.x / c.z, v = cy + f * c.y / c.z;
         umin = std::min(umin, u);
         umax = std::max(umax, u);
         vmin = std::min(vmin, v);
         vmax = std::max(vmax, v);
+      };
+      for (int k = 0; k < 8; ++k) {
+        if (depth[k] >= kNearDepth) include(rel[k]);
+        for (int bit = 1; bit < 8; bit <<= 1) {  // the 12 edges (k, k | bit) with bit not in k
+          if (k & bit) continue;
+          const int j = k | bit;
+          if ((depth[k] < kNearDepth) == (depth[j] < kNearDepth)) continue;
+          const double a = (kNearDepth - depth[k]) / (depth[j] - depth[k]);
+          include(rel[k] + a * (rel[j] - rel[k]));
+        }
       }
-      if (behind) {
+      if (umin > umax) {  // entirely behind the camera
         p.u0 = 0;
-        p.u1 = width - 1;
+        p.u1 = -1;
         p.v0 = 0;
-        p.v1 = height - 1;
-      } else {
-        p.u0 = static_cast<int>(std::clamp(std::floor(umin) - 1, -1.0, width + 1.0));
-        p.u1 = static_cast<int>(std::clamp(std::ceil(umax) + 1, -2.0, width + 1.0));
-        p.v0 = static_cast<int>(std::clamp(std::floor(vmin) - 1, -1.0, height + 1.0));
-        p.v1 = static_cast<int>(std::clamp(std::ceil(vmax) + 1, -2.0, height + 1.0));
+        p.v1 = -1;
+        continue;
+      }
+      p.u0 = static_cast<int>(std::clamp(std::floor(umin) - 1, -1.0, width + 1.0));
+      p.u1 = static_cast<int>(std::clamp(std::ceil(umax) + 1, -2.0, width + 1.0));
+      p.v0 = static_cast<int>(std::clamp(std::floor(vmin) - 1, -1.0, height + 1.0));
+      p.v1 = static_cast<int>(std::clamp(std::ceil(vmax) + 1, -2.0, height + 1.0));
+    }
+  }
+
+  // Columns of the current row whose rays may meet the prim's box: the rays
+  // o + t (row_dir + u col_step), t = camera depth, span a plane through o that cuts the box in a
+  // convex polygon whose vertices lie on the 12 box edges. Clipped to t >= kNearDepth (below the
+  // smallest hit distance) the polygon's u = s / t range (w = t row_dir + s col_step) is attained
+  // at its vertices: those in front and the crossings of t = kNearDepth by segments between two
+  // vertices. Plus a pixel either side, within the screen rectangle; false if the row misses it.
+  static constexpr double kNearDepth = 1e-7;
+  bool row_span(Prim& p) const {
+    const Vec3 n = cross(p.row_dir, p.col_step);
+    const double n2 = dot(n, n);
+    if (!(n2 > 0)) return true;
+    const double inv_n2 = 1.0 / n2;
+    double side[8];
+    Vec3 corner[8];
+    for (int k = 0; k < 8; ++k) {
+      corner[k] =
+          Vec3{(k & 1) ? p.x1 : p.x0, (k & 2) ? p.y1 : p.y0, (k & 4) ? p.z1 : p.z0} - p.origin;
+      side[k] = dot(corner[k], n);
+    }
+    double vt[12], vs[12];
+    int count = 0;
+    for (int k = 0; k < 8; ++k) {
+      for (int bit = 1; bit < 8; bit <<= 1) {
+        if (k & bit) continue;
+        const int j = k | bit;
+        if ((side[k] > 0 && side[j] > 0) || (side[k] < 0 && side[j] < 0)) continue;
+        const double denom = side[k] - side[j];
+        const double a = denom != 0 ? side[k] / denom : 0.0;
+        const Vec3 w = corner[k] + a * (corner[j] - corner[k]);
+        // w x col_step = t n, row_dir x w = s n.
+        vt[count] = dot(cross(w, p.col_step), n) * inv_n2;
+        vs[count] = dot(cross(p.row_dir, w), n) * inv_n2;
+        ++count;
       }
     }
+    double umin = kInf, umax = -kInf;
+    for (int i = 0; i < count; ++i) {
+      if (vt[i] >= kNearDepth) {
+        umin = std::min(umin, vs[i] / vt[i]);
+        umax = std::max(umax, vs[i] / vt[i]);
+      }
+      for (int j = i + 1; j < count; ++j) {
+        if ((vt[i] >= kNearDepth) == (vt[j] >= kNearDepth)) continue;
+        const double s_near = vs[i] + (kNearDepth - vt[i]) / (vt[j] - vt[i]) * (vs[j] - vs[i]);
+        umin = std::min(umin, s_near / kNearDepth);
+        umax = std::max(umax, s_near / kNearDepth);
+      }
+    }
+    if (umin > umax) return false;
+    p.row_u0 =
+        std::max(p.u0, static_cast<int>(std::clamp(std::floor(umin) - 1, -2.0, width + 1.0)));
+    p.row_u1 = std::min(p.u1, static_cast<int>(std::clamp(std::ceil(umax) + 1, -2.0, width + 1.0)));
+    return p.row_u0 <= p.row_u1;
   }
 
   /// Ground albedo constants (float) of the scenario's texture.
@@ -488,7 +570,7 @@ struct Renderer::Impl {
   } gc;
 
   template <GroundTexture kTexture>
-  float ground_albedo(double x, double z, float footprint) const {
+  [[gnu::always_inline]] float ground_albedo(double x, double z, float footprint) const {
     if constexpr (kTexture == GroundTexture::kTiles) {
       const double X = x * gc.inv_tile, Z = z * gc.inv_tile;
       int ix = static_cast<int>(X), iz = static_cast<int>(Z);
@@ -617,6 +699,86 @@ struct Renderer::Impl {
     }
   }
 
+  // Columns [u_begin, u_end) of one row that only the ground (or the sky) can be seen in: the
+  // per-pixel ground branch of cast, in passes over contiguous arrays (same arithmetic).
+  template <bool kTruth, GroundTexture kTexture>
+  void ground_row(const CameraPose& cam, const Vec3& row0, const Vec3& du, int u_begin, int u_end,
+                  float* rad, float* disp, std::uint16_t* words, std::uint8_t* labels,
+                  std::uint16_t* ids, std::uint8_t* haz) {
+    if (u_begin >= u_end) return;
+    const ImagingSpec& im = sc->imaging;
+    const TruthSpec& tr = sc->truth;
+    const float ground_shade = shade_of({0, 1, 0}, light, im.ambient);
+    const double far2 = tr.far_limit_m * tr.far_limit_m;
+    const float scale = static_cast<float>(255.0 * im.exposure);
+    const float sky = static_cast<float>(255.0 * im.exposure * im.sky);
+    const float inv_f_float = static_cast<float>(1.0 / f);
+    const double cam_x = cam.centre.x, cam_y = cam.centre.y, cam_z = cam.centre.z;
+    double* gx = ground_x.data();
+    double* gy = ground_y.data();
+    double* gz = ground_z.data();
+    double* gt = ground_t.data();
+    float* gf = ground_footprint.data();
+    std::uint8_t* far = ground_far.data();
+    for (int u = u_begin; u < u_end; ++u) {
+      const double uu = static_cast<double>(u);
+      const double dx = row0.x + uu * du.x, dy = row0.y + uu * du.y, dz = row0.z + uu * du.z;
+      const bool below = dy < 0;
+      const double t = below ? -cam_y / dy : 1.0;
+      const double len2 = dx * dx + dy * dy + dz * dz;
+      const bool is_far = !below || t * t * len2 > far2;
+      const float len = std::sqrt(static_cast<float>(len2));
+      const float footprint = static_cast<float>(t) * len * inv_f_float;
+      const float incidence = std::max(0.25f * len, static_cast<float>(-dy));
+      far[u] = is_far ? 1 : 0;
+      gt[u] = t;
+      gx[u] = is_far ? 0.0 : cam_x + t * dx;
+      gy[u] = cam_y + t * dy;
+      gz[u] = is_far ? 0.0 : cam_z + t * dz;
+      gf[u] = is_far ? 1.0f : footprint * len / incidence;
+    }
+    for (int u = u_begin; u < u_end; ++u) {
+      if (far[u]) {
+        rad[u] = sky;
+        continue;
+      }
+      rad[u] = scale * (ground_albedo<kTexture>(gx[u], gz[u], gf[u]) * ground_shade);
+    }
+    if constexpr (kTruth) {
+      const double fb = f * baseline;
+      const double range2 = tr.alarm_range_m * tr.alarm_range_m;
+      for (int u = u_begin; u < u_end; ++u) {
+        if (far[u]) {
+          disp[u] = 0;
+          words[u] = 0;
+          labels[u] = static_cast<std::uint8_t>(TruthLabel::kFar);
+          ids[u] = 0;
+          haz[u] = 0;
+          continue;
+        }
+        const double dv = fb / gt[u];
+        disp[u] = static_cast<float>(dv);
+        words[u] = static_cast<std::uint16_t>(
+            std::max(1, static_cast<int>(std::min(8 * dv + 0.5, 65535.0))));
+        ids[u] = 0;
+        const double y = gy[u];
+        TruthLabel label = TruthLabel::kGround;
+        bool is_hazard = false;
+        if (y > tr.obstacle_tolerance_m) {
+          label = TruthLabel::kObstacle;
+          is_hazard = true;
+        } else if (y < -tr.dropoff_tolerance_m) {
+          label = TruthLabel::kDropOff;
+          is_hazard = true;
+        }
+        labels[u] = static_cast<std::uint8_t>(label);
+        const double hx = gx[u] - cam_x, hz = gz[u] - cam_z;
+        const bool in_range = hx * hx + hz * hz <= range2;
+        haz[u] = static_cast<std::uint8_t>((is_hazard ? 1 : 0) | (is_hazard && in_range ? 2 : 0));
+      }
+    }
+  }
+
   template <bool kTruth, GroundTexture kTexture>
   void cast(const CameraPose& cam, int cam_index, SimFrame& out) {
     bound_prims(cam);
@@ -640,6 +802,9 @@ struct Renderer::Impl {
         if (v < p.v0 || v > p.v1 || p.u1 < 0 || p.u0 >= width) continue;
         p.row_dir = p.frame.dir_to_local(row0);
         p.col_step = p.frame.dir_to_local(du);
+        p.row_u0 = p.u0;
+        p.row_u1 = p.u1;
+        if (!row_span(p)) continue;
         (p.shape == Shape::kPit ? row_pits : row_prims).push_back(i);
       }
       float* rad = radiance[cam_index].ptr<float>(v);
@@ -648,103 +813,124 @@ struct Renderer::Impl {
       std::uint8_t* labels = kTruth ? out.labels.ptr<std::uint8_t>(v) : nullptr;
       std::uint16_t* ids = kTruth ? out.object_ids.ptr<std::uint16_t>(v) : nullptr;
       std::uint8_t* haz = kTruth ? hazard.ptr<std::uint8_t>(v) : nullptr;
-      for (int u = 0; u < width; ++u) {
-        const Vec3 d = row0 + static_cast<double>(u) * du;
-        Hit hit;
-        if (d.y < 0) hit.t = -cam.centre.y / d.y;
-        // Drop-offs: the ground hit falls into a pit's opening.
-        if (hit.t < kInf) {
-          for (int i : row_pits) {
-            const Prim& p = prims[i];
-            if (u < p.u0 || u > p.u1) continue;
-            const Vec3 ld = p.row_dir + static_cast<double>(u) * p.col_step;
-            const double lx = p.origin.x + hit.t * ld.x, lz = p.origin.z + hit.t * ld.z;
-            if (!inside_footprint(p, lx, lz)) continue;
-            trace_pit(p, p.origin, ld, hit.t, hit.t, hit.normal, hit.face);
-            hit.prim = i;
-            break;
-          }
-        }
-        for (int i : row_prims) {
-          const Prim& p = prims[i];
-          if (u < p.u0 || u > p.u1) continue;
-          const Vec3 ld = p.row_dir + static_cast<double>(u) * p.col_step;
-          if (p.shape == Shape::kBox) {
-            if (hit_box(p, p.origin, ld, hit.t, hit.face)) hit.prim = i;
-          } else if (hit_cylinder(p, p.origin, ld, hit.t, hit.normal, hit.face)) {
-            hit.prim = i;
-          }
-        }
-        const double len2 = dot(d, d);
-        if (hit.t == kInf || hit.t * hit.t * len2 > far2) {
-          rad[u] = sky;
-          if constexpr (kTruth) {
-            disp[u] = 0;
-            words[u] = 0;
-            labels[u] = static_cast<std::uint8_t>(TruthLabel::kFar);
-            ids[u] = 0;
-            haz[u] = 0;
-          }
-          continue;
-        }
-        const float len = std::sqrt(static_cast<float>(len2));
-        const float footprint = static_cast<float>(hit.t) * len * inv_f_float;
-        const Vec3 pw = cam.centre + hit.t * d;
-        float value;
-        if (hit.prim < 0) {
-          // Footprint on the ground: widened by the incidence (at most 4x).
-          const float incidence = std::max(0.25f * len, static_cast<float>(-d.y));
-          value = ground_albedo<kTexture>(pw.x, pw.z, footprint * len / incidence) * ground_shade;
-        } else {
-          const Prim& p = prims[hit.prim];
-          const Vec3 ld = p.row_dir + static_cast<double>(u) * p.col_step;
-          const Vec3 lp = p.origin + hit.t * ld;
-          double s = 0, t = 0;
-          float shade;
-          if (p.shape == Shape::kBox) {
-            face_coords(hit.face, lp, s, t);
-            shade = p.face_shade[hit.face];
-          } else if (p.shape == Shape::kCylinder) {
-            if (hit.face == 0) {
-              s = std::atan2(lp.x, lp.z) * p.x1;
-              t = lp.y;
-            } else {
-              s = lp.x;
-              t = lp.z;
+      // Merged column intervals that may meet a prim; the columns between them see only the
+      // ground (or the sky).
+      row_spans.clear();
+      for (int i : row_prims) row_spans.emplace_back(prims[i].row_u0, prims[i].row_u1);
+      for (int i : row_pits) row_spans.emplace_back(prims[i].row_u0, prims[i].row_u1);
+      std::sort(row_spans.begin(), row_spans.end());
+      int next_u = 0;  // first column not cast yet
+      for (std::size_t k = 0; k < row_spans.size();) {
+        const int span0 = std::max(row_spans[k].first, next_u);
+        int span1 = row_spans[k].second;
+        for (++k; k < row_spans.size() && row_spans[k].first <= span1 + 1; ++k)
+          span1 = std::max(span1, row_spans[k].second);
+        span1 = std::min(span1, width - 1);
+        if (span0 > span1) continue;
+        ground_row<kTruth, kTexture>(cam, row0, du, next_u, span0, rad, disp, words, labels, ids,
+                                     haz);
+        next_u = span1 + 1;
+        for (int u = span0; u <= span1; ++u) {
+          const Vec3 d = row0 + static_cast<double>(u) * du;
+          Hit hit;
+          if (d.y < 0) hit.t = -cam.centre.y / d.y;
+          // Drop-offs: the ground hit falls into a pit's opening.
+          if (hit.t < kInf) {
+            for (int i : row_pits) {
+              const Prim& p = prims[i];
+              if (u < p.row_u0 || u > p.row_u1) continue;
+              const Vec3 ld = p.row_dir + static_cast<double>(u) * p.col_step;
+              const double lx = p.origin.x + hit.t * ld.x, lz = p.origin.z + hit.t * ld.z;
+              if (!inside_footprint(p, lx, lz)) continue;
+              trace_pit(p, p.origin, ld, hit.t, hit.t, hit.normal, hit.face);
+              hit.prim = i;
+              break;
             }
-            shade = shade_of(p.frame.dir_to_world(hit.normal), light, im.ambient);
+          }
+          for (int i : row_prims) {
+            const Prim& p = prims[i];
+            if (u < p.row_u0 || u > p.row_u1) continue;
+            const Vec3 ld = p.row_dir + static_cast<double>(u) * p.col_step;
+            if (p.shape == Shape::kBox) {
+              if (hit_box(p, p.origin, ld, hit.t, hit.face)) hit.prim = i;
+            } else if (hit_cylinder(p, p.origin, ld, hit.t, hit.normal, hit.face)) {
+              hit.prim = i;
+            }
+          }
+          const double len2 = dot(d, d);
+          if (hit.t == kInf || hit.t * hit.t * len2 > far2) {
+            rad[u] = sky;
+            if constexpr (kTruth) {
+              disp[u] = 0;
+              words[u] = 0;
+              labels[u] = static_cast<std::uint8_t>(TruthLabel::kFar);
+              ids[u] = 0;
+              haz[u] = 0;
+            }
+            continue;
+          }
+          const float len = std::sqrt(static_cast<float>(len2));
+          const float footprint = static_cast<float>(hit.t) * len * inv_f_float;
+          const Vec3 pw = cam.centre + hit.t * d;
+          float value;
+          if (hit.prim < 0) {
+            // Footprint on the ground: widened by the incidence (at most 4x).
+            const float incidence = std::max(0.25f * len, static_cast<float>(-d.y));
+            value = ground_albedo<kTexture>(pw.x, pw.z, footprint * len / incidence) * ground_shade;
           } else {
-            face_coords(hit.face, lp, s, t);
-            shade = shade_of(p.frame.dir_to_world(hit.normal), light, im.ambient);
+            const Prim& p = prims[hit.prim];
+            const Vec3 ld = p.row_dir + static_cast<double>(u) * p.col_step;
+            const Vec3 lp = p.origin + hit.t * ld;
+            double s = 0, t = 0;
+            float shade;
+            if (p.shape == Shape::kBox) {
+              face_coords(hit.face, lp, s, t);
+              shade = p.face_shade[hit.face];
+            } else if (p.shape == Shape::kCylinder) {
+              if (hit.face == 0) {
+                s = std::atan2(lp.x, lp.z) * p.x1;
+                t = lp.y;
+              } else {
+                s = lp.x;
+                t = lp.z;
+              }
+              shade = shade_of(p.frame.dir_to_world(hit.normal), light, im.ambient);
+            } else {
+              face_coords(hit.face, lp, s, t);
+              shade = shade_of(p.frame.dir_to_world(hit.normal), light, im.ambient);
+            }
+            const float grain = fine.sample(s + p.tex_s, t + p.tex_t, footprint);
+            value = p.albedo * (0.55f + 0.9f * grain) * shade;
           }
-          const float grain = fine.sample(s + p.tex_s, t + p.tex_t, footprint);
-          value = p.albedo * (0.55f + 0.9f * grain) * shade;
-        }
-        rad[u] = scale * value;
-        if constexpr (kTruth) {
-          const double dv = fb / hit.t;
-          disp[u] = static_cast<float>(dv);
-          words[u] = static_cast<std::uint16_t>(
-              std::max(1, static_cast<int>(std::min(8 * dv + 0.5, 65535.0))));
-          const Prim* p = hit.prim >= 0 ? &prims[hit.prim] : nullptr;
-          ids[u] = p ? static_cast<std::uint16_t>(p->object + 1) : 0;
-          const double y = pw.y;
-          TruthLabel label = TruthLabel::kGround;
-          bool is_hazard = false;
-          if (y > tr.obstacle_tolerance_m) {
-            label = (p && p->hanging) ? TruthLabel::kHanging : TruthLabel::kObstacle;
-            is_hazard = !p || p->hazard_if_high;
-          } else if (y < -tr.dropoff_tolerance_m) {
-            label = TruthLabel::kDropOff;
-            is_hazard = true;
+          rad[u] = scale * value;
+          if constexpr (kTruth) {
+            const double dv = fb / hit.t;
+            disp[u] = static_cast<float>(dv);
+            words[u] = static_cast<std::uint16_t>(
+                std::max(1, static_cast<int>(std::min(8 * dv + 0.5, 65535.0))));
+            const Prim* p = hit.prim >= 0 ? &prims[hit.prim] : nullptr;
+            ids[u] = p ? static_cast<std::uint16_t>(p->object + 1) : 0;
+            const double y = pw.y;
+            TruthLabel label = TruthLabel::kGround;
+            bool is_hazard = false;
+            if (y > tr.obstacle_tolerance_m) {
+              label = (p && p->hanging) ? TruthLabel::kHanging : TruthLabel::kObstacle;
+              is_hazard = !p || p->hazard_if_high;
+            } else if (y < -tr.dropoff_tolerance_m) {
+              label = TruthLabel::kDropOff;
+              is_hazard = true;
+            }
+            labels[u] = static_cast<std::uint8_t>(label);
+            const double hx = pw.x - cam.centre.x, hz = pw.z - cam.centre.z;
+            const bool in_range = hx * hx + hz * hz <= range2;
+            haz[u] =
+                static_cast<std::uint8_t>((is_hazard ? 1 : 0) | (is_hazard && in_range ? 2 : 0));
+            if (p) ++obj_pixels[p->object];
           }
-          labels[u] = static_cast<std::uint8_t>(label);
-          const double hx = pw.x - cam.centre.x, hz = pw.z - cam.centre.z;
-          const bool in_range = hx * hx + hz * hz <= range2;
-          haz[u] = static_cast<std::uint8_t>((is_hazard ? 1 : 0) | (is_hazard && in_range ? 2 : 0));
-          if (p) ++obj_pixels[p->object];
         }
       }
+      ground_row<kTruth, kTexture>(cam, row0, du, next_u, width, rad, disp, words, labels, ids,
+                                   haz);
     }
   }
 

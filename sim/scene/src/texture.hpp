@@ -20,7 +20,7 @@ class Texture {
 
   /// Bilinear sample at (s, t) metres with a pixel footprint of `footprint_m` metres (picks the
   /// mip level whose texel is nearest to the footprint). Wraps around.
-  float sample(double s, double t, float footprint_m) const {
+  [[gnu::always_inline]] float sample(double s, double t, float footprint_m) const {
     // Level = floor(log2(footprint / (1.5 texel))) + 1 from the exponent bits, clamped.
     const float texels = footprint_m * level_factor_;
     std::uint32_t bits;
