@@ -385,7 +385,7 @@ TEST(SimScenario, StandardScenariosLoadAndRender) {
     }
     ++count;
   }
-  EXPECT_EQ(count, 10);
+  EXPECT_EQ(count, 11);
 }
 
 }  // namespace
