@@ -25,32 +25,36 @@ ObstacleMapper::ObstacleMapper(const CameraGeometry& g, int max_word) : geometry
 namespace {
 
 /// Binary erosion (all) or dilation (any) of rows [0, rows) of a w-wide 0/1 mask with a
-/// (2r+1) x (2r+1) square, separably: a horizontal then a vertical run over 2r+1 pixels. Pixels
-/// outside the mask count as set for the erosion (the image border does not erode) and unset for
-/// the dilation.
-void morph(const std::uint8_t* in, std::uint8_t* tmp, std::uint8_t* out, int w, int rows, int r,
-           bool erode) {
-  const int need = erode ? 2 * r + 1 : 1;
+/// (2r+1) x (2r+1) square, separably: window sums over 2r+1 pixels along the rows, then along the
+/// columns, each accumulated row by row (loops the compiler vectorises). Pixels outside the mask
+/// count as set for the erosion (the image border does not erode) and unset for the dilation.
+/// pad: w + 2r bytes of scratch.
+void morph(const std::uint8_t* in, std::uint8_t* tmp, std::uint8_t* out, std::uint8_t* pad, int w,
+           int rows, int r, bool erode) {
+  const std::uint8_t border = erode ? 1 : 0;
+  const std::uint8_t need = static_cast<std::uint8_t>(erode ? 2 * r + 1 : 1);
+  const int span = 2 * r + 1;
+  std::memset(pad, border, static_cast<std::size_t>(w + 2 * r));  // border columns stay
   for (int v = 0; v < rows; ++v) {
-    const std::uint8_t* a = in + static_cast<std::ptrdiff_t>(v) * w;
-    std::uint8_t* t = tmp + static_cast<std::ptrdiff_t>(v) * w;
-    int count = 0;  // set pixels in [u - r, u + r], outside pixels counted as `erode`
-    for (int u = -r; u <= r; ++u) count += (u < 0 || u >= w) ? erode : a[u];
-    for (int u = 0; u < w; ++u) {
-      t[u] = count >= need;
-      const int leave = u - r, enter = u + r + 1;
-      count -= (leave < 0) ? erode : a[leave];
-      count += (enter >= w) ? erode : a[enter];
+    std::memcpy(pad + r, in + static_cast<std::ptrdiff_t>(v) * w, static_cast<std::size_t>(w));
+    std::uint8_t* __restrict t = tmp + static_cast<std::ptrdiff_t>(v) * w;
+    std::memset(t, 0, static_cast<std::size_t>(w));
+    for (int k = 0; k < span; ++k) {
+      for (int u = 0; u < w; ++u) t[u] = static_cast<std::uint8_t>(t[u] + pad[u + k]);
     }
+    for (int u = 0; u < w; ++u) t[u] = t[u] >= need;
   }
-  for (int u = 0; u < w; ++u) {
-    int count = 0;
-    auto at = [&](int v) -> int { return (v < 0 || v >= rows) ? erode : tmp[v * w + u]; };
-    for (int v = -r; v <= r; ++v) count += at(v);
-    for (int v = 0; v < rows; ++v) {
-      out[v * w + u] = count >= need;
-      count += at(v + r + 1) - at(v - r);
+  std::memset(pad, border, static_cast<std::size_t>(w));  // the border row above and below
+  for (int v = 0; v < rows; ++v) {
+    std::uint8_t* __restrict o = out + static_cast<std::ptrdiff_t>(v) * w;
+    std::memset(o, 0, static_cast<std::size_t>(w));
+    for (int k = 0; k < span; ++k) {
+      const int row = v - r + k;
+      const std::uint8_t* __restrict src =
+          (row < 0 || row >= rows) ? pad : tmp + static_cast<std::ptrdiff_t>(row) * w;
+      for (int u = 0; u < w; ++u) o[u] = static_cast<std::uint8_t>(o[u] + src[u]);
     }
+    for (int u = 0; u < w; ++u) o[u] = o[u] >= need;
   }
 }
 
@@ -63,24 +67,27 @@ void ObstacleMapper::remove_speckles(ObstacleMap& map, int region_top, int r) {
   hazard_.resize(n);  // no-op after the first frame
   row_run_.resize(n);
   eroded_.resize(n);
+  pad_.resize(static_cast<std::size_t>(w + 2 * r));
   constexpr auto kObs = static_cast<std::uint8_t>(Label::kObstacle);
   constexpr auto kDrop = static_cast<std::uint8_t>(Label::kDropOff);
   constexpr auto kUnk = static_cast<std::uint8_t>(Label::kUnknown);
+  // kObstacle and kDropOff are consecutive: hazard <=> (label - kObstacle) < 2 (unsigned).
+  static_assert(kDrop == kObs + 1);
+  const auto is_hazard = [](std::uint8_t label) -> std::uint8_t {
+    return static_cast<std::uint8_t>(static_cast<std::uint8_t>(label - kObs) < 2);
+  };
   for (int v = 0; v < rows; ++v) {
-    const std::uint8_t* l = map.labels.ptr<std::uint8_t>(region_top + v);
-    std::uint8_t* m = hazard_.data() + static_cast<std::ptrdiff_t>(v) * w;
-    for (int u = 0; u < w; ++u) m[u] = (l[u] == kObs) | (l[u] == kDrop);
+    const std::uint8_t* __restrict l = map.labels.ptr<std::uint8_t>(region_top + v);
+    std::uint8_t* __restrict m = hazard_.data() + static_cast<std::ptrdiff_t>(v) * w;
+    for (int u = 0; u < w; ++u) m[u] = is_hazard(l[u]);
   }
-  morph(hazard_.data(), row_run_.data(), eroded_.data(), w, rows, r, true);
+  morph(hazard_.data(), row_run_.data(), eroded_.data(), pad_.data(), w, rows, r, true);
   // The opening: the dilation of the erosion (hazard_ is free again: the labels still hold it).
-  morph(eroded_.data(), hazard_.data(), row_run_.data(), w, rows, r, false);
+  morph(eroded_.data(), hazard_.data(), row_run_.data(), pad_.data(), w, rows, r, false);
   for (int v = 0; v < rows; ++v) {
-    std::uint8_t* l = map.labels.ptr<std::uint8_t>(region_top + v);
-    const std::uint8_t* o = row_run_.data() + static_cast<std::ptrdiff_t>(v) * w;
-    for (int u = 0; u < w; ++u) {
-      const bool hazard = (l[u] == kObs) | (l[u] == kDrop);
-      if (hazard && !o[u]) l[u] = kUnk;
-    }
+    std::uint8_t* __restrict l = map.labels.ptr<std::uint8_t>(region_top + v);
+    const std::uint8_t* __restrict o = row_run_.data() + static_cast<std::ptrdiff_t>(v) * w;
+    for (int u = 0; u < w; ++u) l[u] = (is_hazard(l[u]) & (o[u] ^ 1)) ? kUnk : l[u];
   }
 }
 

@@ -55,6 +55,7 @@ class ObstacleMapper {
   std::vector<int> obstacle_word_, dropoff_word_;
   std::vector<std::uint8_t> invalid_label_;
   std::vector<std::uint8_t> hazard_, row_run_, eroded_;  // speckle filter buffers (w * h)
+  std::vector<std::uint8_t> pad_;                        // and one padded row
   int near_top_ = 0;
 };
 
