@@ -7,6 +7,7 @@
 #include <numbers>
 #include <optional>
 
+#include "annotate.hpp"
 #include "colorize.hpp"
 #include "glasses/calib/rect_build.hpp"
 #include "glasses/stereo/error.hpp"
@@ -77,14 +78,20 @@ const AidStep& Aid::process_disparity(const cv::Mat& words, double t_ms) {
   return step_;
 }
 
-void Aid::picture(const cv::Mat& left, cv::Mat& out) const {
+void Aid::annotate(const cv::Mat& left, cv::Mat& out) {
   if (engine_) {
-    out = left;
+    picture_ = left;
   } else {
     const cv::Mat& w = *step_.words;
-    out = colorize_disparity(w, config_.stereo.disparities,
-                             std::nullopt)(cv::Rect(0, 0, w.cols, w.rows));
+    picture_ = colorize_disparity(w, config_.stereo.disparities,
+                                  std::nullopt)(cv::Rect(0, 0, w.cols, w.rows));
   }
+  Annotation an;
+  an.motors = step_.decision.motors;
+  an.center_distance_m = step_.decision.center_distance_m;
+  an.roll_deg = step_.ground->roll_deg;
+  an.ground_source = ground::to_string(step_.ground->source);
+  annotate_frame(picture_, map_, config_.feedback, an, out);
 }
 
 void write_log_line(std::ostream& log, int frame, double t_ms, const AidStep& step,

@@ -57,8 +57,9 @@ class Aid {
   [[nodiscard]] const ground::CameraGeometry& geometry() const { return geometry_; }
   [[nodiscard]] cv::Size size() const { return {geometry_.width, geometry_.height}; }
   [[nodiscard]] bool has_engine() const { return engine_ != nullptr; }
-  /// The image for the annotated video: the left image (stereo) or the coloured disparity.
-  void picture(const cv::Mat& left, cv::Mat& out) const;
+  /// The annotated video frame of the last processed frame (seed 001, Figure 5): the left image
+  /// (stereo) or the coloured disparity above the obstacle map, regions, motors and distance.
+  void annotate(const cv::Mat& left, cv::Mat& out);
 
  private:
   RunConfig config_;
@@ -68,6 +69,7 @@ class Aid {
   feedback::Feedback feedback_;
   ground::ObstacleMap map_;
   cv::Mat disparity_;
+  cv::Mat picture_;
   AidStep step_;
 };
 

@@ -17,7 +17,6 @@
 #include <vector>
 
 #include "aid.hpp"
-#include "annotate.hpp"
 #include "commands.hpp"
 #include "frame_queue.hpp"
 #include "frame_source.hpp"
@@ -116,7 +115,7 @@ int run_aid(const RunArgs& a) {
     queue.close();
   });
 
-  cv::Mat picture, annotated;
+  cv::Mat annotated;
   std::size_t bad_frames = 0;
   int processed = 0;
   std::vector<double> latencies;
@@ -150,13 +149,7 @@ int run_aid(const RunArgs& a) {
         write_log_line(log, f.index, f.t_ms, step, latency, queue.dropped() + bad_frames, f.name);
       }
       if (video) {
-        aid.picture(f.left, picture);
-        Annotation an;
-        an.motors = d.motors;
-        an.center_distance_m = d.center_distance_m;
-        an.roll_deg = step.ground->roll_deg;
-        an.ground_source = ground::to_string(step.ground->source);
-        annotate_frame(picture, aid.map(), config.feedback, an, annotated);
+        aid.annotate(f.left, annotated);
         video->write(annotated, fps);
       }
     }

@@ -19,7 +19,6 @@
 #include <vector>
 
 #include "aid.hpp"
-#include "annotate.hpp"
 #include "glasses/eval/aid_eval.hpp"
 #include "glasses/feedback/audio.hpp"
 #include "glasses/sim/scene.hpp"
@@ -171,7 +170,7 @@ eval::ScenarioResult evaluate_scenario(const EvaluateArgs& a, const RunConfig& c
   eval::ScenarioResult result;
   result.name = renderer.name();
   double aid_s = 0;
-  cv::Mat picture, annotated;
+  cv::Mat annotated;
   {
     RenderAhead frames(renderer, count, 3);
     while (const sim::SimFrame* f = frames.next()) {
@@ -189,13 +188,7 @@ eval::ScenarioResult evaluate_scenario(const EvaluateArgs& a, const RunConfig& c
                        fmt::format("{} frame {}", result.name, f->truth.frame));
       }
       if (video != nullptr) {
-        aid.picture(f->left, picture);
-        Annotation an;
-        an.motors = step.decision.motors;
-        an.center_distance_m = step.decision.center_distance_m;
-        an.roll_deg = step.ground->roll_deg;
-        an.ground_source = ground::to_string(step.ground->source);
-        annotate_frame(picture, aid.map(), config.feedback, an, annotated);
+        aid.annotate(f->left, annotated);
         video->write(annotated, renderer.fps());
       }
     }
