@@ -128,19 +128,22 @@ module stereo_aggregate
 
   logic [D*LW-1:0] la_d;
   logic [3*D*LW-1:0] lbce_d;
-  stereo_sgm_step #(.D(D)) u_step_a (
+  // Path A's step in the plain form: the saturating form (B, C, E) would save 1.5 k LUTs at D64 but
+  // puts the subtraction of the minimum first, lengthening path A's one-clock loop from 33 to 36
+  // logic levels (stereo_aggregate alone, yosys synth_xilinx -family xc6s).
+  stereo_sgm_step #(.D(D), .SATURATE(1'b0)) u_step_a (
     .prev_i(la_q), .min_i(ma), .cost_i(cost_q), .p1_i(cfg_i[C_P1 +: 7]), .p2_i(p2e[0 +: 8]),
     .inside_i(left_ok), .out_o(la_d)
   );
-  stereo_sgm_step #(.D(D)) u_step_b (
+  stereo_sgm_step #(.D(D), .SATURATE(1'b1)) u_step_b (
     .prev_i(lq[0 +: D*LW]), .min_i(mq[0 +: LW]), .cost_i(cost_q), .p1_i(cfg_i[C_P1 +: 7]),
     .p2_i(p2e[8 +: 8]), .inside_i(row_ok && left_ok), .out_o(lbce_d[0 +: D*LW])
   );
-  stereo_sgm_step #(.D(D)) u_step_c (
+  stereo_sgm_step #(.D(D), .SATURATE(1'b1)) u_step_c (
     .prev_i(lq[D*LW +: D*LW]), .min_i(mq[LW +: LW]), .cost_i(cost_q), .p1_i(cfg_i[C_P1 +: 7]),
     .p2_i(p2e[16 +: 8]), .inside_i(row_ok), .out_o(lbce_d[D*LW +: D*LW])
   );
-  stereo_sgm_step #(.D(D)) u_step_e (
+  stereo_sgm_step #(.D(D), .SATURATE(1'b1)) u_step_e (
     .prev_i(lq[2*D*LW +: D*LW]), .min_i(mq[2*LW +: LW]), .cost_i(cost_q), .p1_i(cfg_i[C_P1 +: 7]),
     .p2_i(p2e[24 +: 8]), .inside_i(row_ok && right_ok), .out_o(lbce_d[2*D*LW +: D*LW])
   );

@@ -23,6 +23,9 @@ localparam int C_P2 = 21;      // 8 bits
 localparam int C_P1 = 29;      // 7 bits
 localparam int C_HEIGHT = 36;  // YW-1 bits
 localparam int C_WIDTH = 36 + YW - 1;  // XW bits
+localparam int C_RECT_EN = C_WIDTH + XW;
+localparam int C_RECT_S = C_RECT_EN + 1;  // 3 bits: grid shift
+localparam int C_RECT_K = C_RECT_S + 3;   // 6 bits: rectify lag in rows
 /* verilator lint_on UNUSEDPARAM */
 
 // Position of the pixel `rows` rows and `cols` columns (cols < width) before p in raster order.

@@ -15,9 +15,10 @@ package stereo_pkg;
   localparam int PW = XW + YW + 1;
 
 
-  // Run-time configuration, latched at every start of frame, as one vector (MSB first): width,
-  // height, P1, P2, edge threshold, uniqueness, LR tolerance, LR enable, median enable, parabola.
-  localparam int CFGW = XW + (YW - 1) + 7 + 8 + 8 + 7 + 3 + 3;
+  // Run-time configuration, latched at every start of frame, as one vector (MSB first): rectify
+  // lag K, grid shift, rectify enable, width, height, P1, P2, edge threshold, uniqueness, LR
+  // tolerance, LR enable, median enable, parabola.
+  localparam int CFGW = 6 + 3 + 1 + XW + (YW - 1) + 7 + 8 + 8 + 7 + 3 + 3;
 
   // Bit widths of the costs (spec section 5).
   localparam int CW = 6;   // C in 0..62

@@ -1,10 +1,11 @@
 // SPDX-License-Identifier: Apache-2.0
-// The streaming stereo pipeline (docs/stereo-pipeline.md): census, costs, aggregate, select,
-// subpixel, median, output, for inputs that are already rectified (identity rectification).
+// The streaming stereo pipeline (docs/stereo-pipeline.md): rectify, census, costs, aggregate,
+// select, subpixel, median, output.
 //
 // Timing (rtl/README.md): the pipeline moves in "steps"; all registers advance together (en).
 // A frame is W*H input steps (one left+right pixel pair each) followed by LAT flush steps, with
-//   LAT = (RY + 1) * W + RX + D + 16,   RX = CWIN / 2, RY = CHIN / 2.
+//   LAT = (RY + 1 + K) * W + RX + D + 21,   RX = CWIN / 2, RY = CHIN / 2,
+// K = the rectify lag in rows when rectification is on, else 0.
 // Output word k (raster order) is pushed in step k + LAT and is on out_data_o from the next
 // clock. A step is taken in a clock when the output FIFO holds fewer than two words and, for an
 // input step, in_valid_i is high. There is no per-row overhead; in_ready_o is low during the
@@ -15,7 +16,9 @@ module stereo_top
   parameter int MAX_H = 512,
   parameter int D     = 64,
   parameter int CWIN  = 9,
-  parameter int CHIN  = 7
+  parameter int CHIN  = 7,
+  parameter int RROWS = 32,  // raw rows per camera in the rectify ring (even)
+  parameter int MIN_GS = 4   // smallest rectify grid shift the node memories hold (3..6)
 ) (
   input  logic        clk_i,
   input  logic        rst_ni,
@@ -44,7 +47,9 @@ module stereo_top
   localparam int RY = CHIN / 2;
   localparam int NB = CWIN * CHIN - 1;
   localparam int IW = $clog2(D);
-  localparam int LAT_C = RX + D + 16;   // LAT = (RY + 1) * W + LAT_C
+  localparam int RL = 5;                // rectify stage delay (steps)
+  localparam int LAT_C = RX + D + 16 + RL;   // LAT = (RY + 1 + K) * W + LAT_C
+  localparam int SLW = $clog2(RROWS);
 
   // ---- registers ----
   logic [CFGW-1:0]        regs_q, cfg_q;
@@ -52,17 +57,26 @@ module stereo_top
   logic [15:0] frames_q;
   logic        run_q;
 
-  // Reset values: width, height, P1, P2, E, U, T, T enabled, median on, equiangular fit.
-  localparam logic [CFGW-1:0] CFG_RESET = {XW'(MAX_W), (YW-1)'(MAX_H), 7'd10, 8'd120,
+  // Reset values: rectify lag 2, grid 16, rectify off, width, height, P1, P2, E, U, T, T enabled,
+  // median on, equiangular fit.
+  localparam logic [CFGW-1:0] CFG_RESET = {6'd2, 3'd4, 1'b0, XW'(MAX_W), (YW-1)'(MAX_H), 7'd10, 8'd120,
                                                    8'd8, 7'd5, 3'd1, 1'b1, 1'b1, 1'b0};
 
   logic set_eol_err, set_trunc, set_drop, frame_done;
 
+  // Rectify table writes: node selection {camera, row j, column n}, x latched, write with y.
+  logic [24:0] node_sel_q;
+  logic [31:0] node_x_q;
+  logic        tw;
+  assign tw = reg_we_i && reg_addr_i == 4'hF;
+
   always_ff @(posedge clk_i or negedge rst_ni) begin
     if (!rst_ni) begin
-      regs_q   <= CFG_RESET;
-      sticky_q <= '0;
-      frames_q <= '0;
+      regs_q     <= CFG_RESET;
+      sticky_q   <= '0;
+      frames_q   <= '0;
+      node_sel_q <= '0;
+      node_x_q   <= '0;
     end else begin
       if (reg_we_i) begin
         unique case (reg_addr_i)
@@ -80,6 +94,14 @@ module stereo_top
             regs_q[C_MEDIAN] <= reg_wdata_i[0];
             regs_q[C_PARABOLA]  <= reg_wdata_i[1];
           end
+          4'hC: begin
+            regs_q[C_RECT_S +: 3] <= reg_wdata_i[2:0];
+            regs_q[C_RECT_K +: 6] <= reg_wdata_i[13:8];
+            regs_q[C_RECT_EN]     <= reg_wdata_i[16];
+          end
+          4'hD: node_sel_q <= reg_wdata_i[24:0];
+          4'hE: node_x_q   <= reg_wdata_i;
+          4'hF: node_sel_q[11:0] <= node_sel_q[11:0] + 12'd1;   // next node column
           default: ;
         endcase
       end
@@ -89,13 +111,15 @@ module stereo_top
     end
   end
 
-  logic [XW+3:0] lat_reg;
-  assign lat_reg = (XW+4)'(RY + 1) * (XW+4)'(regs_q[C_WIDTH +: XW]) + (XW+4)'(LAT_C);
+  logic [XW+7:0] lat_reg;
+  logic [6:0]    lat_rows;
+  assign lat_rows = 7'(RY + 1) + (regs_q[C_RECT_EN] ? {1'b0, regs_q[C_RECT_K +: 6]} : 7'd0);
+  assign lat_reg = (XW+8)'(lat_rows) * (XW+8)'(regs_q[C_WIDTH +: XW]) + (XW+8)'(LAT_C);
 
   always_comb begin
     reg_rdata_o = '0;
     unique case (reg_addr_i)
-      4'h0: reg_rdata_o = {8'h5e, 4'(CHIN), 4'(CWIN), 8'(D), 8'h01};
+      4'h0: reg_rdata_o = {8'h5e, 4'(CHIN), 4'(CWIN), 8'(D), 8'h02};
       4'h1: reg_rdata_o = 32'(regs_q[C_WIDTH +: XW]);
       4'h2: reg_rdata_o = 32'(regs_q[C_HEIGHT +: (YW-1)]);
       4'h3: reg_rdata_o = 32'(regs_q[C_P1 +: 7]);
@@ -107,6 +131,9 @@ module stereo_top
       4'h9: reg_rdata_o = {frames_q, 12'd0, sticky_q, run_q};
       4'hA: reg_rdata_o = 32'(lat_reg);
       4'hB: reg_rdata_o = {16'(MAX_H), 16'(MAX_W)};
+      4'hC: reg_rdata_o = {8'(RROWS), 4'(MIN_GS), 3'd0, regs_q[C_RECT_EN], 2'd0,
+                           regs_q[C_RECT_K +: 6], 5'd0, regs_q[C_RECT_S +: 3]};
+      4'hD: reg_rdata_o = {7'd0, node_sel_q};
       default: reg_rdata_o = '0;
     endcase
   end
@@ -114,6 +141,7 @@ module stereo_top
   // ---- step sequencer ----
   logic [XW-1:0]        xs_q;
   logic signed [YW-1:0] ys_q;
+  logic [SLW-1:0]       slot_q;   // rectify ring slot of row ys_q (ys_q mod RROWS)
   logic                 room;
   logic                 input_step;   // the current step consumes a pixel pair
   logic                 start;        // this clock takes step 0 of a new frame
@@ -141,6 +169,8 @@ module stereo_top
   assign step_width = start ? regs_q[C_WIDTH +: XW] : cfg_q[C_WIDTH +: XW];
   logic [PW-1:0] step_pos;
   assign step_pos = start ? {1'b1, XW'(0), YW'(0)} : {1'b1, xs_q, ys_q};
+  logic [SLW-1:0] step_slot;
+  assign step_slot = start ? '0 : slot_q;
 
   assign frame_done = push && out_pos[YW +: XW] + XW'(1) == cfg_q[C_WIDTH +: XW] &&
                       $signed(out_pos[0 +: YW]) + YW'(1) == $signed({1'b0, cfg_q[C_HEIGHT +: (YW-1)]});
@@ -150,6 +180,7 @@ module stereo_top
       run_q <= 1'b0;
       xs_q  <= '0;
       ys_q  <= '0;
+      slot_q <= '0;
       cfg_q <= CFG_RESET;
     end else if (en) begin
       if (start) cfg_q <= regs_q;
@@ -161,9 +192,11 @@ module stereo_top
       if ({1'b0, step_pos[YW +: XW]} + (XW+1)'(1) == {1'b0, step_width}) begin
         xs_q <= '0;
         ys_q <= $signed(step_pos[0 +: YW]) + YW'(1);
+        slot_q <= step_slot == SLW'(RROWS - 1) ? '0 : step_slot + SLW'(1);
       end else begin
         xs_q <= step_pos[YW +: XW] + XW'(1);
         ys_q <= $signed(step_pos[0 +: YW]);
+        slot_q <= step_slot;
       end
     end
   end
@@ -179,10 +212,26 @@ module stereo_top
   logic [SW-1:0] sm, s0, sp;
   logic [WW-1:0] word_p, word_m;
 
-  stereo_census #(.MAX_W(MAX_W), .CWIN(CWIN), .CHIN(CHIN)) u_census (
-    .clk_i, .en_i(en), .clr_i(start), .cfg_i(cfg_q), .xs_i(step_pos[YW +: XW]),
+  // Rectified pixel entering census in this step: RL steps and, with rectification, K rows
+  // behind the step's raw position.
+  logic [7:0]    rect_l, rect_r;
+  logic [PW-1:0] rect_pos;
+  logic [5:0]    rect_rows;
+  assign rect_rows = cfg_q[C_RECT_EN] ? cfg_q[C_RECT_K +: 6] : 6'd0;
+  assign rect_pos  = pos_back(step_pos, 32'(rect_rows), RL, step_width);
+
+  stereo_rectify #(.MAX_W(MAX_W), .MAX_H(MAX_H), .RROWS(RROWS), .MIN_GS(MIN_GS)) u_rectify (
+    .clk_i, .en_i(en), .cfg_i(cfg_q), .wr_i(take),
     .pix_l_i(take ? in_left_i : 8'd0), .pix_r_i(take ? in_right_i : 8'd0),
-    .pos_i(pos_back(step_pos, RY, RX + 2, step_width)),
+    .xs_i(step_pos[YW +: XW]), .ys_i(step_pos[0 +: YW]), .slot_i(step_slot),
+    .tw_i(tw), .tw_cam_i(node_sel_q[24]), .tw_j_i(node_sel_q[23:12]), .tw_n_i(node_sel_q[11:0]),
+    .tw_x_i(node_x_q), .tw_y_i(reg_wdata_i), .pix_l_o(rect_l), .pix_r_o(rect_r)
+  );
+
+  stereo_census #(.MAX_W(MAX_W), .CWIN(CWIN), .CHIN(CHIN)) u_census (
+    .clk_i, .en_i(en), .clr_i(start), .cfg_i(cfg_q), .xs_i(rect_pos[YW +: XW]),
+    .pix_l_i(rect_l), .pix_r_i(rect_r),
+    .pos_i(pos_back(rect_pos, RY, RX + 2, step_width)),
     .code_l_o(code_l), .code_r_o(code_r), .edge_o(edge_c), .pos_o(pos_c)
   );
 

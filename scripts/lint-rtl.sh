@@ -5,7 +5,7 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 rtl="$root/rtl"
-files=(stereo_pkg.sv stereo_delay.sv stereo_min_tree.sv stereo_sgm_step.sv stereo_census.sv
+files=(stereo_pkg.sv stereo_delay.sv stereo_rectify.sv stereo_min_tree.sv stereo_sgm_step.sv stereo_census.sv
        stereo_costs.sv stereo_aggregate.sv stereo_select.sv stereo_subpixel.sv stereo_median.sv
        stereo_output.sv stereo_top.sv)
 srcs=()

@@ -10,7 +10,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 rtl="$root/rtl"
 out="${SYNTH_OUT:-$root/build/synth}"
 mkdir -p "$out"
-files="stereo_pkg.sv stereo_delay.sv stereo_min_tree.sv stereo_sgm_step.sv stereo_census.sv
+files="stereo_pkg.sv stereo_delay.sv stereo_rectify.sv stereo_min_tree.sv stereo_sgm_step.sv stereo_census.sv
        stereo_costs.sv stereo_aggregate.sv stereo_select.sv stereo_subpixel.sv stereo_median.sv
        stereo_output.sv stereo_top.sv"
 srcs=""
@@ -27,12 +27,15 @@ for cfg in "${configs[@]}"; do
   w="${size%x*}"; h="${size#*x}"; d="${rest%%_*}"
   win="9x7"; [[ "$rest" == *_* ]] && win="${rest#*_}"
   cw="${win%x*}"; ch="${win#*x}"
+  # Rectify ring rows: what the shipped glasses calibrations need (glasses-320x240: 20,
+  # glasses-752x480: 41; rtl/README.md, "Rectify"), node memories for grids of 16..64 pixels.
+  rr=42; [ "$h" -le 240 ] && rr=20
   log="$out/$cfg.log"
-  echo "synth $cfg (MAX_W=$w MAX_H=$h D=$d window $win) -> $log"
+  echo "synth $cfg (MAX_W=$w MAX_H=$h D=$d window $win RROWS=$rr) -> $log"
   start=$(date +%s)
   if ! yosys -l "$log" -q -p "
       read_verilog -sv -DSYNTHESIS -I$rtl $srcs;
-      chparam -set MAX_W $w -set MAX_H $h -set D $d -set CWIN $cw -set CHIN $ch stereo_top;
+      chparam -set MAX_W $w -set MAX_H $h -set D $d -set CWIN $cw -set CHIN $ch -set RROWS $rr -set MIN_GS 4 stereo_top;
       synth_xilinx -family xc6s -top stereo_top -flatten;
       tee -o $out/$cfg.stat stat;
       tee -o $out/$cfg.ltp ltp t:FD* t:RAMB* t:SRL* t:DSP* t:BUFG t:IBUF t:OBUF %u %u %u %u %u %u %n" \

@@ -16,6 +16,7 @@ set(GLASSES_RTL_SOURCES
   ${GLASSES_RTL_DIR}/stereo_pkg.sv
   ${GLASSES_RTL_DIR}/stereo_min_tree.sv
   ${GLASSES_RTL_DIR}/stereo_delay.sv
+  ${GLASSES_RTL_DIR}/stereo_rectify.sv
   ${GLASSES_RTL_DIR}/stereo_sgm_step.sv
   ${GLASSES_RTL_DIR}/stereo_census.sv
   ${GLASSES_RTL_DIR}/stereo_costs.sv
@@ -29,7 +30,9 @@ set(GLASSES_RTL_HEADERS ${GLASSES_RTL_DIR}/stereo_local.svh)
 
 # All models live in one library so that the Verilator runtime is compiled once.
 add_library(glasses_rtl_models STATIC)
-set(GLASSES_RTL_SIZE -GMAX_W=1280 -GMAX_H=512)
+# Rectify ring and node memories: 48 raw rows (the 752x480 glasses calibration needs 41) and grids
+# of 8 to 64 pixels.
+set(GLASSES_RTL_SIZE -GMAX_W=1280 -GMAX_H=512 -GRROWS=48 -GMIN_GS=3)
 set(GLASSES_RTL_CHECK --assert -Wno-fatal -O3 --x-assign unique --x-initial unique)
 
 function(glasses_verilate name d cw ch)
@@ -63,4 +66,4 @@ target_include_directories(glasses_rtl PUBLIC include)
 target_include_directories(glasses_rtl SYSTEM PRIVATE ${GLASSES_RTL_INCLUDES}
   ${VERILATOR_ROOT}/include ${VERILATOR_ROOT}/include/vltstd)
 target_link_libraries(glasses_rtl PUBLIC glasses_stereo glasses_model opencv_core
-  PRIVATE glasses_rtl_models glasses_warnings)
+  PRIVATE glasses_calib glasses_rtl_models glasses_warnings)

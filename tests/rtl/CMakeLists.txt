@@ -2,9 +2,11 @@
 # RTL regression (ctest) and the Verilator speed benchmark.
 if(TARGET glasses_rtl)
   add_executable(test_rtl test_rtl.cpp)
-  target_compile_definitions(test_rtl PRIVATE GLASSES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  target_link_libraries(test_rtl PRIVATE glasses_rtl opencv_imgcodecs opencv_imgproc
-    GTest::gtest_main glasses_warnings)
+  target_compile_definitions(test_rtl PRIVATE GLASSES_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    GLASSES_BIN="$<TARGET_FILE:glasses>")
+  target_link_libraries(test_rtl PRIVATE glasses_rtl glasses_calib opencv_imgcodecs opencv_imgproc
+    GTest::gtest_main fmt::fmt glasses_warnings)
+  add_dependencies(test_rtl glasses)
   gtest_discover_tests(test_rtl DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
   add_executable(bench_rtl_speed bench_rtl_speed.cpp)

@@ -23,7 +23,7 @@ void BM_RtlFrame640x480D64(benchmark::State& state) {
   std::uint64_t cycles = 0;
   for (auto _ : state) {
     const std::uint64_t c0 = dut->cycles();
-    glasses::rtl::run_frame(*dut, c, left, right, disparity);
+    glasses::rtl::run_frame(*dut, c, nullptr, false, left, right, disparity);
     cycles += dut->cycles() - c0;
   }
   state.counters["cycles_per_s"] =

@@ -2,16 +2,24 @@
 // RTL regression: the Verilated stereo_top against the bit-exact model, word by word and clock by
 // clock (glasses/rtl/harness.hpp), for D32 5x5, D64 9x7 and D128 9x7, with random bubbles and
 // back-pressure, frames of different sizes, truncated frames, reset in the middle of a frame, crops
-// of the real scenes and one whole teddy. A failing comparison writes an FST next to the test.
+// of the real scenes and one whole teddy, the rectify stage on random tables and on the glasses'
+// calibration. A failing comparison writes an FST next to the test.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <memory>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
 #include <string>
 
+#include "../app/cli_support.hpp"
+#include "glasses/calib/calibration.hpp"
+#include "glasses/calib/rect_build.hpp"
 #include "glasses/model/model.hpp"
 #include "glasses/rtl/dut.hpp"
 #include "glasses/rtl/harness.hpp"
@@ -77,6 +85,35 @@ void expect_ok(const SessionReport& r) {
   EXPECT_EQ(r.mismatches, 0);
   EXPECT_EQ(r.flag_errors, 0);
   EXPECT_EQ(r.timing_errors, 0);
+}
+
+// A table that rectifies nothing real but exercises everything: nodes = identity, scaled about the
+// centre (sources beyond the left and right borders: clamped taps), shifted and sheared vertically
+// (sources above the top or below the bottom), plus a smooth wave and node noise (sub-pixel
+// fractions of every kind). Both cameras differ.
+std::shared_ptr<const stereo::RectTable> random_table(int w, int h, int grid_shift,
+                                                      std::uint32_t seed, double dy_max) {
+  auto t = std::make_shared<stereo::RectTable>(stereo::RectTable::identity(w, h, grid_shift));
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const int g = 1 << grid_shift;
+  for (stereo::RectGrid* grid : {&t->left, &t->right}) {
+    const double scale = 1.0 + 0.08 * u(rng), shift_y = dy_max * u(rng);
+    const double shear = 0.02 * u(rng), wave = 1.5 * u(rng);
+    for (int j = 0; j < t->nodes_y; ++j) {
+      for (int i = 0; i < t->nodes_x; ++i) {
+        const double x = i * g, y = j * g;
+        const double sx = (w - 1) / 2.0 + (x - (w - 1) / 2.0) * scale + wave * std::sin(y / 7.0) +
+                          0.3 * u(rng);
+        const double sy = y + shift_y + shear * (x - w / 2.0) + 0.4 * std::sin(x / 9.0) +
+                          0.3 * u(rng);
+        const std::size_t k = static_cast<std::size_t>(j) * t->nodes_x + i;
+        grid->x[k] = static_cast<std::int32_t>(std::lround(sx * 64.0));
+        grid->y[k] = static_cast<std::int32_t>(std::lround(sy * 64.0));
+      }
+    }
+  }
+  return t;
 }
 
 std::filesystem::path data_dir() {
@@ -192,6 +229,71 @@ TEST(RtlD32, CoverageSummary) {
   EXPECT_GT(hit, total / 2);
 }
 
+TEST(RtlD32, RectifiesRandomTables) {
+  auto dut = make_dut("d32_5x5");
+  const BuildInfo& b = dut->info();
+  std::vector<FrameSpec> frames;
+  // Grids 8, 16, 32, 64; widths that are no multiple of the grid; an identity table through the
+  // stage; a frame without rectification between two tables; the same table twice (not rewritten).
+  const struct {
+    int w, h, s;
+    bool identity;
+  } cases[] = {{61, 14, 3, false}, {77, 17, 4, false}, {50, 12, 4, true},
+               {0, 0, 0, false},   {90, 13, 5, false}, {45, 19, 6, false}};
+  for (const auto& c : cases) {
+    if (c.w == 0) {
+      frames.push_back(frame(b, 52, 11, 70));
+      continue;
+    }
+    frames.push_back(frame(b, c.w, c.h, static_cast<std::uint32_t>(60 + c.s)));
+    frames.back().rect = c.identity ? std::make_shared<stereo::RectTable>(
+                                          stereo::RectTable::identity(c.w, c.h, c.s))
+                                    : random_table(c.w, c.h, c.s, static_cast<std::uint32_t>(c.w), 3.0);
+  }
+  frames.push_back(frames[4]);
+  frames.back().config.p1 = 5;
+  const SessionReport r = run_session(*dut, frames, {0.25, 0.3, 19, fst_path("d32_rectify")});
+  expect_ok(r);
+  for (const FrameReport& f : r.frames) EXPECT_EQ(f.words_out, f.expected_words);
+}
+
+TEST(RtlD32, RectifiesThroughTruncatedFrameAndReset) {
+  auto dut = make_dut("d32_5x5");
+  const BuildInfo& b = dut->info();
+  std::vector<FrameSpec> frames;
+  frames.push_back(frame(b, 64, 14, 81));
+  frames.back().rect = random_table(64, 14, 4, 1, 2.0);
+  frames.back().truncate_after = 64 * 9 + 3;
+  frames.push_back(frame(b, 64, 14, 82));
+  frames.back().rect = random_table(64, 14, 4, 2, 2.0);  // loaded after the truncated frame
+  frames.back().truncate_after = 64 * 6 + 40;
+  frames.back().reset_after = true;
+  frames.push_back(frame(b, 70, 12, 83));
+  frames.back().rect = random_table(70, 12, 3, 3, 2.0);  // loaded after the reset
+  expect_ok(run_session(*dut, frames, {0.1, 0.2, 23, fst_path("d32_rect_trunc")}));
+}
+
+TEST(RtlD32, RectifySchedule) {
+  const BuildInfo b = make_dut("d32_5x5")->info();
+  // Identity: output row y reads raw rows y, y + 1, so K = 2 and the ring holds rows y .. y + 3.
+  const RectSchedule id = rect_schedule(b, stereo::RectTable::identity(64, 20, 4));
+  EXPECT_EQ(id.lag_rows, 2);
+  EXPECT_EQ(id.ring_rows, 4);
+  EXPECT_EQ(latency_steps(b, 64, id.lag_rows), latency_steps(b, 64) + 2 * 64);
+  // A table reaching 70 rows below: more lag than the stage's 6-bit register.
+  auto far = std::make_shared<stereo::RectTable>(stereo::RectTable::identity(64, 120, 4));
+  for (auto& y : far->left.y) y += 70 * 64;
+  EXPECT_THROW((void)rect_schedule(b, *far), glasses::Error);
+  // 50 rows below: the lag (52) fits, the 48-row ring does not.
+  for (auto& y : far->left.y) y -= 20 * 64;
+  EXPECT_THROW((void)rect_schedule(b, *far), glasses::Error);
+  // 30 rows below: fits (K = 32, ring 34).
+  for (auto& y : far->left.y) y -= 20 * 64;
+  const RectSchedule mid = rect_schedule(b, *far);
+  EXPECT_EQ(mid.lag_rows, 32);
+  EXPECT_LE(mid.ring_rows, b.rect_rows);
+}
+
 // ---- D64 9x7 ----
 
 TEST(RtlD64, MatchesModelWithBubblesAndBackpressure) {
@@ -228,6 +330,23 @@ TEST(RtlD64, WholeTeddy) {
               static_cast<unsigned long long>(rep.cycles));
 }
 
+// The shipped 320x240 glasses calibration through the design's rectify stage (K = 9 rows, 20 of
+// the 48 ring rows), whole frames, with bubbles and back-pressure on the speed build.
+TEST(RtlD64, RectifiesGlassesCalibration) {
+  const std::string path = std::string(GLASSES_SOURCE_DIR) + "/host/calib/default/glasses-320x240.yaml";
+  const calib::StereoCalibration cal = calib::load_calibration(path);
+  auto table = std::make_shared<stereo::RectTable>(calib::build_rect_table(cal, 4));
+  auto dut = make_dut("d64_9x7_fast");
+  const RectSchedule sc = rect_schedule(dut->info(), *table);
+  std::printf("glasses-320x240: rectify lag %d rows, ring %d of %d rows\n", sc.lag_rows,
+              sc.ring_rows, dut->info().rect_rows);
+  std::vector<FrameSpec> frames{frame(dut->info(), 320, 240, 91), frame(dut->info(), 320, 240, 92)};
+  frames[0].rect = table;
+  frames[1].rect = table;
+  frames[1].config.fit = stereo::SubpixelFit::kParabola;
+  expect_ok(run_session(*dut, frames, {0.05, 0.05, 29, ""}));
+}
+
 // ---- D128 9x7 ----
 
 TEST(RtlD128, MatchesModelWithBubblesAndBackpressure) {
@@ -260,6 +379,54 @@ TEST(RtlEngine, AgreesWithModelEngine) {
   EXPECT_EQ(cv::countNonZero(d != expected), 0);
 }
 
+TEST(RtlEngine, RectifiesLikeModelEngine) {
+  register_rtl_engine();
+  glasses::model::register_model_engine();
+  stereo::EngineOptions o;
+  o.config.width = 80;
+  o.config.height = 16;
+  o.config.disparities = 32;
+  o.config.census = CensusWindow::k5x5;
+  o.rect = random_table(80, 16, 4, 7, 3.0);
+  auto rtl = stereo::make_engine("rtl", o);
+  auto model = stereo::make_engine("model", o);
+  cv::Mat l, r, d, expected;
+  for (std::uint32_t seed : {52u, 53u}) {  // the table is loaded once, used twice
+    synthetic_pair(80, 16, 32, seed, l, r);
+    rtl->compute(l, r, d);
+    model->compute(l, r, expected);
+    EXPECT_EQ(cv::countNonZero(d != expected), 0) << "seed " << seed;
+  }
+}
+
+// The command line as a user runs it: a raw 320x240 pair with the glasses' calibration, rectified
+// by the RTL's rectify stage, gives the same file as the model engine.
+TEST(RtlEngine, CommandLineEqualsModelWithCalibration) {
+  const auto dir = std::filesystem::temp_directory_path() / "glasses_rtl_cli";
+  std::filesystem::create_directories(dir);
+  cv::Mat l, r;
+  synthetic_pair(320, 240, 64, 57, l, r);
+  ASSERT_TRUE(cv::imwrite((dir / "l.png").string(), l));
+  ASSERT_TRUE(cv::imwrite((dir / "r.png").string(), r));
+  const std::string calib =
+      std::string(GLASSES_SOURCE_DIR) + "/host/calib/default/glasses-320x240.yaml";
+  for (const char* engine : {"rtl", "model"}) {
+    const auto res = glasses::test::run_glasses(
+        "stereo --engine " + std::string(engine) + " --calib " + calib + " --left " +
+        (dir / "l.png").string() + " --right " + (dir / "r.png").string() + " --out " +
+        (dir / (std::string(engine) + ".png")).string());
+    ASSERT_EQ(res.status, 0) << res.output;
+  }
+  auto bytes = [](const std::filesystem::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string a = bytes(dir / "rtl.png"), b = bytes(dir / "model.png");
+  EXPECT_FALSE(a.empty());
+  EXPECT_EQ(a, b) << "rtl and model outputs differ";
+  std::filesystem::remove_all(dir);
+}
+
 TEST(RtlEngine, RefusesUnbuiltParameters) {
   register_rtl_engine();
   stereo::EngineOptions o;
@@ -270,6 +437,13 @@ TEST(RtlEngine, RefusesUnbuiltParameters) {
   EXPECT_THROW((void)stereo::make_engine("rtl", o), glasses::Error);
   o.config.census = CensusWindow::k9x7;
   o.config.width = 2000;
+  EXPECT_THROW((void)stereo::make_engine("rtl", o), glasses::Error);
+  // A table whose cameras are 60 rows apart: more lag than the rectify stage holds.
+  o.config.width = 72;
+  auto far = std::make_shared<stereo::RectTable>(stereo::RectTable::identity(72, 100, 4));
+  for (auto& y : far->right.y) y += 60 * 64;
+  o.config.height = 100;
+  o.rect = far;
   EXPECT_THROW((void)stereo::make_engine("rtl", o), glasses::Error);
 }
 

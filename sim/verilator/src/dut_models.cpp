@@ -16,6 +16,8 @@ namespace {
 
 constexpr int kMaxW = 1280;
 constexpr int kMaxH = 512;
+constexpr int kRectRows = 48;  // -GRROWS (sim/verilator/CMakeLists.txt)
+constexpr int kMinGridShift = 3;  // -GMIN_GS
 
 template <class V, bool kTrace, bool kCoverage>
 class DutImpl final : public Dut {
@@ -145,10 +147,10 @@ class DutImpl final : public Dut {
 
 std::vector<BuildInfo> builds() {
   return {
-      {"d32_5x5", 32, 5, 5, kMaxW, kMaxH, false, true, true},
-      {"d64_9x7", 64, 9, 7, kMaxW, kMaxH, false, false, true},
-      {"d128_9x7", 128, 9, 7, kMaxW, kMaxH, false, false, true},
-      {"d64_9x7_fast", 64, 9, 7, kMaxW, kMaxH, true, false, false},
+      {"d32_5x5", 32, 5, 5, kMaxW, kMaxH, false, true, true, kRectRows, kMinGridShift},
+      {"d64_9x7", 64, 9, 7, kMaxW, kMaxH, false, false, true, kRectRows, kMinGridShift},
+      {"d128_9x7", 128, 9, 7, kMaxW, kMaxH, false, false, true, kRectRows, kMinGridShift},
+      {"d64_9x7_fast", 64, 9, 7, kMaxW, kMaxH, true, false, false, kRectRows, kMinGridShift},
   };
 }
 

@@ -10,6 +10,7 @@
 #include <random>
 #include <sstream>
 
+#include "glasses/calib/rect_build.hpp"
 #include "glasses/model/model.hpp"
 #include "glasses/stereo/error.hpp"
 
@@ -20,7 +21,9 @@ namespace {
 // Register addresses (rtl/README.md, "Register map").
 constexpr std::uint8_t kRegWidth = 0x1, kRegHeight = 0x2, kRegP1 = 0x3, kRegP2 = 0x4,
                        kRegEdge = 0x5, kRegUniq = 0x6, kRegLr = 0x7, kRegCtrl = 0x8,
-                       kRegStatus = 0x9, kRegLatency = 0xA;
+                       kRegStatus = 0x9, kRegLatency = 0xA, kRegRect = 0xC, kRegNodeSel = 0xD,
+                       kRegNodeX = 0xE, kRegNodeY = 0xF;
+constexpr int kMaxLag = 63;  // RECT[13:8]
 
 // The documented control rule: steps, the two-word output FIFO, frame start and end.
 struct Control {
@@ -33,13 +36,63 @@ struct Control {
 
 }  // namespace
 
-long latency_steps(const BuildInfo& b, int width) {
+long latency_steps(const BuildInfo& b, int width, int rect_lag) {
   const int rx = b.census_w / 2, ry = b.census_h / 2;
-  return static_cast<long>(ry + 1) * width + rx + b.disparities + 16;
+  return static_cast<long>(ry + 1 + rect_lag) * width + rx + b.disparities + 21;
 }
 
-std::vector<std::pair<std::uint8_t, std::uint32_t>> register_writes(const BuildInfo& b,
-                                                                    const stereo::StereoConfig& c) {
+RectSchedule rect_schedule(const BuildInfo& b, const stereo::RectTable& t) {
+  const std::string problem = t.validate();
+  if (!problem.empty()) throw Error("rtl: rectification table: " + problem);
+  if (t.width > b.max_width || t.height > b.max_height) {
+    throw Error("rtl: rectification table " + std::to_string(t.width) + "x" +
+                std::to_string(t.height) + " exceeds the build's maximum image");
+  }
+  if (t.grid_shift < b.min_grid_shift) {
+    throw Error("rtl: rectification grid " + std::to_string(1 << t.grid_shift) +
+                " is finer than the build's node memories hold (grid >= " +
+                std::to_string(1 << b.min_grid_shift) + ")");
+  }
+  const calib::LineBufferStats st = calib::line_buffer_stats(t);
+  RectSchedule sc;
+  // K >= 2 also keeps the start step (which still sees the previous frame's configuration) away
+  // from row 0's interpolation values.
+  sc.lag_rows = std::max(st.max_lead, 1) + 1;
+  for (int c = 0; c < 2; ++c) {
+    for (int y = 0; y < t.height; ++y) {
+      sc.ring_rows = std::max(sc.ring_rows, y + sc.lag_rows + 2 - st.keep[c][static_cast<std::size_t>(y)]);
+    }
+  }
+  if (sc.lag_rows > kMaxLag) {
+    throw Error("rtl: rectification table needs a lag of " + std::to_string(sc.lag_rows) +
+                " rows, more than the stage's " + std::to_string(kMaxLag));
+  }
+  if (sc.ring_rows > b.rect_rows) {
+    throw Error("rtl: rectification table needs " + std::to_string(sc.ring_rows) +
+                " raw rows per camera, the build's ring holds " + std::to_string(b.rect_rows));
+  }
+  return sc;
+}
+
+std::vector<std::pair<std::uint8_t, std::uint32_t>> table_writes(const stereo::RectTable& t) {
+  std::vector<std::pair<std::uint8_t, std::uint32_t>> w;
+  w.reserve(static_cast<std::size_t>(2 * t.nodes_y) * (1 + 2 * static_cast<std::size_t>(t.nodes_x)));
+  for (std::uint32_t cam = 0; cam < 2; ++cam) {
+    const stereo::RectGrid& g = cam == 0 ? t.left : t.right;
+    for (int j = 0; j < t.nodes_y; ++j) {
+      w.emplace_back(kRegNodeSel, (cam << 24) | (static_cast<std::uint32_t>(j) << 12));
+      for (int n = 0; n < t.nodes_x; ++n) {
+        const std::size_t k = static_cast<std::size_t>(j) * t.nodes_x + n;
+        w.emplace_back(kRegNodeX, static_cast<std::uint32_t>(g.x[k]));
+        w.emplace_back(kRegNodeY, static_cast<std::uint32_t>(g.y[k]));  // writes, next column
+      }
+    }
+  }
+  return w;
+}
+
+std::vector<std::pair<std::uint8_t, std::uint32_t>> register_writes(
+    const BuildInfo& b, const stereo::StereoConfig& c, const stereo::RectTable* rect) {
   const std::string problem = c.validate();
   if (!problem.empty()) throw Error("rtl: " + problem);
   if (c.disparities != b.disparities || stereo::census_width(c.census) != b.census_w ||
@@ -55,6 +108,15 @@ std::vector<std::pair<std::uint8_t, std::uint32_t>> register_writes(const BuildI
       c.lr_tolerance >= 0 ? (0x100u | static_cast<std::uint32_t>(c.lr_tolerance)) : 0u;
   const std::uint32_t ctrl =
       (c.median ? 1u : 0u) | (c.fit == stereo::SubpixelFit::kParabola ? 2u : 0u);
+  std::uint32_t rect_reg = 4u | (2u << 8);  // off (grid 16, lag 2: the reset values)
+  if (rect != nullptr) {
+    if (rect->width != c.width || rect->height != c.height) {
+      throw Error("rtl: rectification table size differs from the image size");
+    }
+    const RectSchedule sc = rect_schedule(b, *rect);
+    rect_reg = (1u << 16) | (static_cast<std::uint32_t>(sc.lag_rows) << 8) |
+               static_cast<std::uint32_t>(rect->grid_shift);
+  }
   return {{kRegWidth, static_cast<std::uint32_t>(c.width)},
           {kRegHeight, static_cast<std::uint32_t>(c.height)},
           {kRegP1, static_cast<std::uint32_t>(c.p1)},
@@ -62,7 +124,8 @@ std::vector<std::pair<std::uint8_t, std::uint32_t>> register_writes(const BuildI
           {kRegEdge, static_cast<std::uint32_t>(c.edge_threshold)},
           {kRegUniq, static_cast<std::uint32_t>(c.uniqueness)},
           {kRegLr, lr},
-          {kRegCtrl, ctrl}};
+          {kRegCtrl, ctrl},
+          {kRegRect, rect_reg}};
 }
 
 namespace {
@@ -74,6 +137,7 @@ SessionReport run_impl(Dut& dut, const std::vector<FrameSpec>& frames, const Run
     if (rep.first_error.empty()) rep.first_error = what;
   };
   std::vector<cv::Mat> expected(frames.size());
+  std::vector<int> lag(frames.size(), 0);
   double budget = 10000;
   for (std::size_t f = 0; f < frames.size(); ++f) {
     const FrameSpec& fs = frames[f];
@@ -82,13 +146,17 @@ SessionReport run_impl(Dut& dut, const std::vector<FrameSpec>& frames, const Run
         fs.config.height != fs.left.rows) {
       throw Error("rtl harness: frame " + std::to_string(f) + " has inconsistent images");
     }
-    (void)register_writes(b, fs.config);  // validates
-    model::StereoModel m(fs.config, nullptr);
+    (void)register_writes(b, fs.config, fs.rect.get());  // validates
+    if (fs.rect) {
+      lag[f] = rect_schedule(b, *fs.rect).lag_rows;
+      budget += 4.0 * static_cast<double>(fs.rect->nodes_x) * fs.rect->nodes_y + 100.0;
+    }
+    model::StereoModel m(fs.config, fs.rect);
     m.compute(fs.left, fs.right, expected[f]);
     FrameReport fr;
     fr.words = cv::Mat::zeros(fs.left.size(), CV_16UC1);
     const long n = static_cast<long>(fs.config.width) * fs.config.height;
-    const long lat = latency_steps(b, fs.config.width);
+    const long lat = latency_steps(b, fs.config.width, lag[f]);
     fr.expected_words = fs.truncate_after >= 0 ? std::max(0L, fs.truncate_after - lat) : n;
     rep.frames.push_back(fr);
     budget += static_cast<double>(n + lat) * 3.0 / ((1.0 - opt.in_bubble) * (1.0 - opt.out_stall));
@@ -100,11 +168,26 @@ SessionReport run_impl(Dut& dut, const std::vector<FrameSpec>& frames, const Run
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   Control ctl;
   std::deque<std::pair<std::uint8_t, std::uint32_t>> regq;
-  std::size_t regs_frame = 0;
-  if (!frames.empty()) {
-    for (const auto& w : register_writes(b, frames[0].config)) regq.push_back(w);
-  }
+  std::size_t regs_frame = frames.size();  // the frame whose registers have been queued
+  long pending = frames.empty() ? -1 : 0;  // the frame whose registers are to be queued
+  const stereo::RectTable* loaded = nullptr;  // table in the design's memories
   std::size_t src_f = 0;
+  // A new table is written only while no frame runs (after the previous frame's last word, or
+  // after a truncated frame's last pixel: no step is taken until the next start of frame).
+  auto queue_pending = [&]() {
+    if (pending < 0) return;
+    const auto f = static_cast<std::size_t>(pending);
+    const stereo::RectTable* t = frames[f].rect.get();
+    if (t != nullptr && t != loaded) {
+      const bool prev_truncated = f > 0 && frames[f - 1].truncate_after >= 0;
+      if (src_f != f || (ctl.run && !prev_truncated)) return;
+      for (const auto& w : table_writes(*t)) regq.push_back(w);
+      loaded = t;
+    }
+    for (const auto& w : register_writes(b, frames[f].config, t)) regq.push_back(w);
+    regs_frame = f;
+    pending = -1;
+  };
   long src_k = 0;
   bool presenting = false;
 
@@ -119,6 +202,7 @@ SessionReport run_impl(Dut& dut, const std::vector<FrameSpec>& frames, const Run
       fail("timeout: the session did not finish within " + std::to_string(budget) + " clocks");
       break;
     }
+    queue_pending();
     DutInputs in;
     if (!regq.empty()) {
       in.reg_we = true;
@@ -192,7 +276,7 @@ SessionReport run_impl(Dut& dut, const std::vector<FrameSpec>& frames, const Run
         ctl.frame = static_cast<int>(src_f);
         ctl.w = fs.config.width;
         ctl.h = fs.config.height;
-        ctl.lat = latency_steps(b, fs.config.width);
+        ctl.lat = latency_steps(b, fs.config.width, lag[src_f]);
         rep.frames[src_f].first_in_cycle = dut.cycles() - 1 - cycle0;
       } else {
         const long wi = k - ctl.lat;
@@ -211,10 +295,7 @@ SessionReport run_impl(Dut& dut, const std::vector<FrameSpec>& frames, const Run
         if (static_cast<long>(dut.read_reg(kRegLatency)) != ctl.lat) {
           fail("LATENCY register differs from the documented formula");
         }
-        if (src_f + 1 < frames.size()) {
-          for (const auto& w : register_writes(b, frames[src_f + 1].config)) regq.push_back(w);
-          regs_frame = src_f + 1;
-        }
+        if (src_f + 1 < frames.size()) pending = static_cast<long>(src_f + 1);
       }
       ++src_k;
       if (src_k >= frame_len(src_f)) {
@@ -224,11 +305,9 @@ SessionReport run_impl(Dut& dut, const std::vector<FrameSpec>& frames, const Run
         if (do_reset) {
           dut.reset(2);
           ctl = Control{};
-          regq.clear();
-          if (src_f < frames.size()) {
-            for (const auto& w : register_writes(b, frames[src_f].config)) regq.push_back(w);
-            regs_frame = src_f;
-          }
+          regq.clear();  // (the table memories keep their contents through reset)
+          pending = src_f < frames.size() ? static_cast<long>(src_f) : -1;
+          regs_frame = frames.size();
         }
       }
     }
@@ -257,10 +336,15 @@ SessionReport run_session(Dut& dut, const std::vector<FrameSpec>& frames, const 
   return rep;
 }
 
-void run_frame(Dut& dut, const stereo::StereoConfig& config, const cv::Mat& left,
-               const cv::Mat& right, cv::Mat& disparity) {
+void run_frame(Dut& dut, const stereo::StereoConfig& config, const stereo::RectTable* rect,
+               bool load_table, const cv::Mat& left, const cv::Mat& right, cv::Mat& disparity) {
   const BuildInfo& b = dut.info();
-  const auto writes = register_writes(b, config);
+  auto writes = register_writes(b, config, rect);
+  const int lag = rect != nullptr ? rect_schedule(b, *rect).lag_rows : 0;
+  if (rect != nullptr && load_table) {
+    auto tw = table_writes(*rect);
+    writes.insert(writes.begin(), tw.begin(), tw.end());
+  }
   const int w = config.width, h = config.height;
   if (left.type() != CV_8UC1 || right.type() != CV_8UC1 || left.cols != w || left.rows != h ||
       right.size() != left.size()) {
@@ -276,7 +360,7 @@ void run_frame(Dut& dut, const stereo::StereoConfig& config, const cv::Mat& left
     (void)dut.clock(in);
   }
   const long n = static_cast<long>(w) * h;
-  const double budget = 3.0 * static_cast<double>(n + latency_steps(b, w)) + 1000.0;
+  const double budget = 3.0 * static_cast<double>(n + latency_steps(b, w, lag)) + 1000.0;
   long sent = 0, got = 0;
   const std::uint64_t c0 = dut.cycles();
   while (got < n) {

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
-// The "rtl" engine (glasses/rtl/rtl_engine.hpp). The RTL has no rectify stage yet, so a
-// calibration table is applied in software (bit-exactly, glasses::stereo::rectify) before the
-// pixels enter the Verilated pipeline.
+// The "rtl" engine (glasses/rtl/rtl_engine.hpp): raw pixels into the Verilated pipeline, whose
+// rectify stage runs the calibration table (loaded into the design once; an identity table or
+// none: rectification off, which the specification defines as the same).
 #include "glasses/rtl/rtl_engine.hpp"
 
 #include <memory>
@@ -34,33 +34,23 @@ class RtlEngine final : public stereo::Engine {
  public:
   explicit RtlEngine(const stereo::EngineOptions& o)
       : config_(o.config), rect_(o.rect), dut_(make_dut(build_for(o.config))) {
-    (void)register_writes(dut_->info(), config_);  // refuses configs the build cannot run
-    if (rect_ && !rect_->is_identity()) {
-      const std::string problem = rect_->validate();
-      if (!problem.empty()) throw Error("rtl engine: " + problem);
-      if (rect_->width != config_.width || rect_->height != config_.height) {
-        throw Error("rtl engine: rectification table size differs from the image size");
-      }
-    }
+    if (rect_ && rect_->is_identity()) rect_.reset();
+    // Refuses configs and tables the build cannot run (size, grid, lag, ring rows).
+    (void)register_writes(dut_->info(), config_, rect_.get());
   }
   std::string_view name() const override { return "rtl"; }
   const stereo::StereoConfig& config() const override { return config_; }
   void compute(const cv::Mat& left, const cv::Mat& right, cv::Mat& disparity) override {
     stereo::check_engine_inputs(config_, left, right);
-    if (rect_ && !rect_->is_identity()) {
-      stereo::rectify(*rect_, rect_->left, left, left_rect_);
-      stereo::rectify(*rect_, rect_->right, right, right_rect_);
-      run_frame(*dut_, config_, left_rect_, right_rect_, disparity);
-    } else {
-      run_frame(*dut_, config_, left, right, disparity);
-    }
+    run_frame(*dut_, config_, rect_.get(), !table_loaded_, left, right, disparity);
+    table_loaded_ = true;
   }
 
  private:
   stereo::StereoConfig config_;
   std::shared_ptr<const stereo::RectTable> rect_;
   std::unique_ptr<Dut> dut_;
-  cv::Mat left_rect_, right_rect_;
+  bool table_loaded_ = false;
 };
 
 }  // namespace

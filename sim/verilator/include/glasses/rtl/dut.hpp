@@ -22,6 +22,8 @@ struct BuildInfo {
   bool fast = false;      ///< speed build (-O3, no assertions, no trace)
   bool coverage = false;  ///< line coverage compiled in
   bool trace = false;     ///< FST tracing compiled in
+  int rect_rows = 0;       ///< RROWS: raw rows per camera in the rectify ring
+  int min_grid_shift = 0;  ///< MIN_GS: smallest rectify grid shift the node memories hold
 };
 
 /// Input pins driven for the next clock.

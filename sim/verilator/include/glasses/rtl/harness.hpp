@@ -6,19 +6,24 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
 #include "glasses/rtl/dut.hpp"
 #include "glasses/stereo/config.hpp"
+#include "glasses/stereo/rect_table.hpp"
 
 namespace glasses::rtl {
 
 /// One frame of a session.
 struct FrameSpec {
-  cv::Mat left;                 ///< CV_8UC1, already rectified
+  cv::Mat left;                 ///< CV_8UC1, raw (rectified by the design when rect is set)
   cv::Mat right;                ///< CV_8UC1, same size
+  /// Rectification table run by the design's rectify stage; null: rectify off. A table that
+  /// differs from the one loaded is written between frames (after the previous frame's last word).
+  std::shared_ptr<const stereo::RectTable> rect;
   stereo::StereoConfig config;  ///< width/height must match the images
   long truncate_after = -1;     ///< >= 0: only this many pixels are sent (a truncated frame)
   bool reset_after = false;     ///< after the (truncated) frame: pulse reset instead
@@ -56,20 +61,35 @@ struct SessionReport {
   }
 };
 
-/// LAT of rtl/README.md: word k of a frame is pushed in step k + LAT.
-long latency_steps(const BuildInfo& build, int width);
+/// How the rectify stage runs a table (rtl/README.md, "Rectify"): lag K in rows (output row y is
+/// computed while raw row y + K arrives) and the raw rows the ring must hold.
+struct RectSchedule {
+  int lag_rows = 0;   ///< K = max(max over y of ready(y) - y, 1) + 1
+  int ring_rows = 0;  ///< max over cameras and y of y + K + 2 - keep(y)
+};
+/// Schedule of a table; throws glasses::Error naming what the build cannot hold (grid, lag, ring).
+RectSchedule rect_schedule(const BuildInfo& build, const stereo::RectTable& table);
 
-/// Register values of a config (address, value); throws glasses::Error if the build cannot run it.
-std::vector<std::pair<std::uint8_t, std::uint32_t>> register_writes(const BuildInfo& build,
-                                                                    const stereo::StereoConfig& c);
+/// LAT of rtl/README.md: word k of a frame is pushed in step k + LAT (rect_lag = K, 0 when off).
+long latency_steps(const BuildInfo& build, int width, int rect_lag = 0);
+
+/// Register values of a config (address, value), with rectification on for a non-null table;
+/// throws glasses::Error if the build cannot run it.
+std::vector<std::pair<std::uint8_t, std::uint32_t>> register_writes(
+    const BuildInfo& build, const stereo::StereoConfig& c,
+    const stereo::RectTable* rect = nullptr);
+
+/// Register writes that load a table's nodes into the rectify stage's memories.
+std::vector<std::pair<std::uint8_t, std::uint32_t>> table_writes(const stereo::RectTable& table);
 
 /// Runs the frames back to back and checks everything (see the file comment).
 SessionReport run_session(Dut& dut, const std::vector<FrameSpec>& frames,
                           const RunOptions& options);
 
-/// Runs one frame without bubbles and without the model: the rtl engine's path.
-void run_frame(Dut& dut, const stereo::StereoConfig& config, const cv::Mat& left,
-               const cv::Mat& right, cv::Mat& disparity);
+/// Runs one frame without bubbles and without the model: the rtl engine's path. With a table the
+/// design rectifies (the nodes are written first when load_table is set; they survive reset).
+void run_frame(Dut& dut, const stereo::StereoConfig& config, const stereo::RectTable* rect,
+               bool load_table, const cv::Mat& left, const cv::Mat& right, cv::Mat& disparity);
 
 /// Fraction of covered points in a Verilator coverage file (hit, total).
 std::pair<long, long> coverage_summary(const std::string& path);
