@@ -103,10 +103,10 @@ std::shared_ptr<const stereo::RectTable> random_table(int w, int h, int grid_shi
     for (int j = 0; j < t->nodes_y; ++j) {
       for (int i = 0; i < t->nodes_x; ++i) {
         const double x = i * g, y = j * g;
-        const double sx = (w - 1) / 2.0 + (x - (w - 1) / 2.0) * scale + wave * std::sin(y / 7.0) +
-                          0.3 * u(rng);
-        const double sy = y + shift_y + shear * (x - w / 2.0) + 0.4 * std::sin(x / 9.0) +
-                          0.3 * u(rng);
+        const double sx =
+            (w - 1) / 2.0 + (x - (w - 1) / 2.0) * scale + wave * std::sin(y / 7.0) + 0.3 * u(rng);
+        const double sy =
+            y + shift_y + shear * (x - w / 2.0) + 0.4 * std::sin(x / 9.0) + 0.3 * u(rng);
         const std::size_t k = static_cast<std::size_t>(j) * t->nodes_x + i;
         grid->x[k] = static_cast<std::int32_t>(std::lround(sx * 64.0));
         grid->y[k] = static_cast<std::int32_t>(std::lround(sy * 64.0));
@@ -246,9 +246,9 @@ TEST(RtlD32, RectifiesRandomTables) {
       continue;
     }
     frames.push_back(frame(b, c.w, c.h, static_cast<std::uint32_t>(60 + c.s)));
-    frames.back().rect = c.identity ? std::make_shared<stereo::RectTable>(
-                                          stereo::RectTable::identity(c.w, c.h, c.s))
-                                    : random_table(c.w, c.h, c.s, static_cast<std::uint32_t>(c.w), 3.0);
+    frames.back().rect =
+        c.identity ? std::make_shared<stereo::RectTable>(stereo::RectTable::identity(c.w, c.h, c.s))
+                   : random_table(c.w, c.h, c.s, static_cast<std::uint32_t>(c.w), 3.0);
   }
   frames.push_back(frames[4]);
   frames.back().config.p1 = 5;
@@ -333,7 +333,8 @@ TEST(RtlD64, WholeTeddy) {
 // The shipped 320x240 glasses calibration through the design's rectify stage (K = 9 rows, 20 of
 // the 48 ring rows), whole frames, with bubbles and back-pressure on the speed build.
 TEST(RtlD64, RectifiesGlassesCalibration) {
-  const std::string path = std::string(GLASSES_SOURCE_DIR) + "/host/calib/default/glasses-320x240.yaml";
+  const std::string path =
+      std::string(GLASSES_SOURCE_DIR) + "/host/calib/default/glasses-320x240.yaml";
   const calib::StereoCalibration cal = calib::load_calibration(path);
   auto table = std::make_shared<stereo::RectTable>(calib::build_rect_table(cal, 4));
   auto dut = make_dut("d64_9x7_fast");

@@ -16,7 +16,7 @@ namespace {
 
 constexpr int kMaxW = 1280;
 constexpr int kMaxH = 512;
-constexpr int kRectRows = 48;  // -GRROWS (sim/verilator/CMakeLists.txt)
+constexpr int kRectRows = 48;     // -GRROWS (sim/verilator/CMakeLists.txt)
 constexpr int kMinGridShift = 3;  // -GMIN_GS
 
 template <class V, bool kTrace, bool kCoverage>

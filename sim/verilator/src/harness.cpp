@@ -60,7 +60,8 @@ RectSchedule rect_schedule(const BuildInfo& b, const stereo::RectTable& t) {
   sc.lag_rows = std::max(st.max_lead, 1) + 1;
   for (int c = 0; c < 2; ++c) {
     for (int y = 0; y < t.height; ++y) {
-      sc.ring_rows = std::max(sc.ring_rows, y + sc.lag_rows + 2 - st.keep[c][static_cast<std::size_t>(y)]);
+      sc.ring_rows =
+          std::max(sc.ring_rows, y + sc.lag_rows + 2 - st.keep[c][static_cast<std::size_t>(y)]);
     }
   }
   if (sc.lag_rows > kMaxLag) {
@@ -76,7 +77,8 @@ RectSchedule rect_schedule(const BuildInfo& b, const stereo::RectTable& t) {
 
 std::vector<std::pair<std::uint8_t, std::uint32_t>> table_writes(const stereo::RectTable& t) {
   std::vector<std::pair<std::uint8_t, std::uint32_t>> w;
-  w.reserve(static_cast<std::size_t>(2 * t.nodes_y) * (1 + 2 * static_cast<std::size_t>(t.nodes_x)));
+  w.reserve(static_cast<std::size_t>(2 * t.nodes_y) *
+            (1 + 2 * static_cast<std::size_t>(t.nodes_x)));
   for (std::uint32_t cam = 0; cam < 2; ++cam) {
     const stereo::RectGrid& g = cam == 0 ? t.left : t.right;
     for (int j = 0; j < t.nodes_y; ++j) {
@@ -91,8 +93,9 @@ std::vector<std::pair<std::uint8_t, std::uint32_t>> table_writes(const stereo::R
   return w;
 }
 
-std::vector<std::pair<std::uint8_t, std::uint32_t>> register_writes(
-    const BuildInfo& b, const stereo::StereoConfig& c, const stereo::RectTable* rect) {
+std::vector<std::pair<std::uint8_t, std::uint32_t>> register_writes(const BuildInfo& b,
+                                                                    const stereo::StereoConfig& c,
+                                                                    const stereo::RectTable* rect) {
   const std::string problem = c.validate();
   if (!problem.empty()) throw Error("rtl: " + problem);
   if (c.disparities != b.disparities || stereo::census_width(c.census) != b.census_w ||
@@ -168,8 +171,8 @@ SessionReport run_impl(Dut& dut, const std::vector<FrameSpec>& frames, const Run
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   Control ctl;
   std::deque<std::pair<std::uint8_t, std::uint32_t>> regq;
-  std::size_t regs_frame = frames.size();  // the frame whose registers have been queued
-  long pending = frames.empty() ? -1 : 0;  // the frame whose registers are to be queued
+  std::size_t regs_frame = frames.size();     // the frame whose registers have been queued
+  long pending = frames.empty() ? -1 : 0;     // the frame whose registers are to be queued
   const stereo::RectTable* loaded = nullptr;  // table in the design's memories
   std::size_t src_f = 0;
   // A new table is written only while no frame runs (after the previous frame's last word, or

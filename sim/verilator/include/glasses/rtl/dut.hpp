@@ -19,9 +19,9 @@ struct BuildInfo {
   int census_h = 0;     ///< window height
   int max_width = 0;
   int max_height = 0;
-  bool fast = false;      ///< speed build (-O3, no assertions, no trace)
-  bool coverage = false;  ///< line coverage compiled in
-  bool trace = false;     ///< FST tracing compiled in
+  bool fast = false;       ///< speed build (-O3, no assertions, no trace)
+  bool coverage = false;   ///< line coverage compiled in
+  bool trace = false;      ///< FST tracing compiled in
   int rect_rows = 0;       ///< RROWS: raw rows per camera in the rectify ring
   int min_grid_shift = 0;  ///< MIN_GS: smallest rectify grid shift the node memories hold
 };

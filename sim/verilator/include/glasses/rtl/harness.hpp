@@ -19,8 +19,8 @@ namespace glasses::rtl {
 
 /// One frame of a session.
 struct FrameSpec {
-  cv::Mat left;                 ///< CV_8UC1, raw (rectified by the design when rect is set)
-  cv::Mat right;                ///< CV_8UC1, same size
+  cv::Mat left;   ///< CV_8UC1, raw (rectified by the design when rect is set)
+  cv::Mat right;  ///< CV_8UC1, same size
   /// Rectification table run by the design's rectify stage; null: rectify off. A table that
   /// differs from the one loaded is written between frames (after the previous frame's last word).
   std::shared_ptr<const stereo::RectTable> rect;
@@ -76,8 +76,7 @@ long latency_steps(const BuildInfo& build, int width, int rect_lag = 0);
 /// Register values of a config (address, value), with rectification on for a non-null table;
 /// throws glasses::Error if the build cannot run it.
 std::vector<std::pair<std::uint8_t, std::uint32_t>> register_writes(
-    const BuildInfo& build, const stereo::StereoConfig& c,
-    const stereo::RectTable* rect = nullptr);
+    const BuildInfo& build, const stereo::StereoConfig& c, const stereo::RectTable* rect = nullptr);
 
 /// Register writes that load a table's nodes into the rectify stage's memories.
 std::vector<std::pair<std::uint8_t, std::uint32_t>> table_writes(const stereo::RectTable& table);
