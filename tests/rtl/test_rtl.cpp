@@ -218,6 +218,7 @@ TEST(RtlD32, CoverageSummary) {
   std::vector<FrameSpec> frames{frame(dut->info(), 48, 10, 21), frame(dut->info(), 40, 8, 22)};
   frames[1].config.median = false;
   frames[1].config.fit = stereo::SubpixelFit::kParabola;
+  frames[1].rect = random_table(40, 8, 3, 5, 2.0);
   expect_ok(run_session(*dut, frames, {0.2, 0.2, 9, ""}));
   const std::string path =
       (std::filesystem::temp_directory_path() / "glasses_rtl_coverage.dat").string();
