@@ -302,6 +302,7 @@ TEST(RtlD64, MatchesModelWithBubblesAndBackpressure) {
   std::vector<FrameSpec> frames{frame(dut->info(), 96, 16, 31), frame(dut->info(), 80, 9, 32)};
   frames[1].config.uniqueness = 15;
   frames[1].config.lr_tolerance = 2;
+  frames[1].rect = random_table(80, 9, 4, 31, 2.0);
   expect_ok(run_session(*dut, frames, {0.25, 0.25, 13, fst_path("d64_stall")}));
 }
 
@@ -355,6 +356,7 @@ TEST(RtlD128, MatchesModelWithBubblesAndBackpressure) {
   auto dut = make_dut("d128_9x7");
   std::vector<FrameSpec> frames{frame(dut->info(), 160, 10, 41), frame(dut->info(), 131, 8, 42)};
   frames[1].config.fit = stereo::SubpixelFit::kParabola;
+  frames[1].rect = random_table(131, 8, 5, 41, 2.0);
   expect_ok(run_session(*dut, frames, {0.2, 0.2, 17, fst_path("d128_stall")}));
 }
 
