@@ -363,7 +363,8 @@ module stereo_rectify
   assign pix_r_o = rect_en_q ? pix_q[1] : raw_r;
 
 `ifndef SYNTHESIS
-  // The ring and table sizes are powers the host checks; here only the invariants of the design.
+  // The host checks a table against the ring and node memories (glasses::rtl::rect_schedule);
+  // here the invariants of the design and of the configuration.
   initial begin
     assert (RROWS >= 4 && RROWS % 2 == 0) else $error("RROWS must be even and at least 4");
     assert (MIN_GS >= 3 && MIN_GS <= 6) else $error("MIN_GS must be in 3..6");
@@ -371,6 +372,9 @@ module stereo_rectify
   always_ff @(posedge clk_i) begin
     if (en_i && rect_en) begin
       assert (gs >= 3'(MIN_GS) && gs <= 3'd6) else $error("grid shift outside the build's range");
+      // K >= 2: row 0's interpolation values are made in raw row K - 1 >= 1, never in the start
+      // step (which still sees the previous frame's configuration).
+      assert (lag >= 6'd2) else $error("rectify lag below 2 rows");
     end
   end
 `endif
