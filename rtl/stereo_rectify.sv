@@ -357,10 +357,10 @@ module stereo_rectify
     end
   end
 
-  logic rect_en_q;   // the configuration of the step 5 steps back is the frame's (see top)
-  assign rect_en_q = rect_en;
-  assign pix_l_o = rect_en_q ? pix_q[0] : raw_l;
-  assign pix_r_o = rect_en_q ? pix_q[1] : raw_r;
+  // The frame's configuration also selects for the first 5 steps of a frame: their pixels belong
+  // to positions before the frame, which no word uses.
+  assign pix_l_o = rect_en ? pix_q[0] : raw_l;
+  assign pix_r_o = rect_en ? pix_q[1] : raw_r;
 
 `ifndef SYNTHESIS
   // The host checks a table against the ring and node memories (glasses::rtl::rect_schedule);

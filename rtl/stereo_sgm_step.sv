@@ -48,31 +48,31 @@ module stereo_sgm_step
                                           : LW'(cost_i[d*CW +: CW]);
     end
   end else begin : g_plain
-  logic [LW:0] m_p2;
-  assign m_p2 = {1'b0, min_i} + (LW+1)'(p2_i);
+    logic [LW:0] m_p2;
+    assign m_p2 = {1'b0, min_i} + (LW+1)'(p2_i);
 
-  for (genvar d = 0; d < D; d++) begin : g_d
-    logic [LW:0] same, best1, best2, best;
-    logic [LW:0] rel;
-    assign same = {1'b0, prev_i[d*LW +: LW]};
-    if (d >= 1) begin : g_lo
-      logic [LW:0] lo;
-      assign lo    = {1'b0, prev_i[(d-1)*LW +: LW]} + (LW+1)'(p1_i);
-      assign best1 = (lo < same) ? lo : same;
-    end else begin : g_nolo
-      assign best1 = same;
+    for (genvar d = 0; d < D; d++) begin : g_d
+      logic [LW:0] same, best1, best2, best;
+      logic [LW:0] rel;
+      assign same = {1'b0, prev_i[d*LW +: LW]};
+      if (d >= 1) begin : g_lo
+        logic [LW:0] lo;
+        assign lo    = {1'b0, prev_i[(d-1)*LW +: LW]} + (LW+1)'(p1_i);
+        assign best1 = (lo < same) ? lo : same;
+      end else begin : g_nolo
+        assign best1 = same;
+      end
+      if (d <= D - 2) begin : g_hi
+        logic [LW:0] hi;
+        assign hi    = {1'b0, prev_i[(d+1)*LW +: LW]} + (LW+1)'(p1_i);
+        assign best2 = (hi < m_p2) ? hi : m_p2;
+      end else begin : g_nohi
+        assign best2 = m_p2;
+      end
+      assign best  = (best2 < best1) ? best2 : best1;
+      assign rel   = best - {1'b0, min_i};     // 0 .. P2
+      assign out_o[d*LW +: LW] = inside_i ? (LW'(rel) + LW'(cost_i[d*CW +: CW]))
+                                          : LW'(cost_i[d*CW +: CW]);
     end
-    if (d <= D - 2) begin : g_hi
-      logic [LW:0] hi;
-      assign hi    = {1'b0, prev_i[(d+1)*LW +: LW]} + (LW+1)'(p1_i);
-      assign best2 = (hi < m_p2) ? hi : m_p2;
-    end else begin : g_nohi
-      assign best2 = m_p2;
-    end
-    assign best  = (best2 < best1) ? best2 : best1;
-    assign rel   = best - {1'b0, min_i};     // 0 .. P2
-    assign out_o[d*LW +: LW] = inside_i ? (LW'(rel) + LW'(cost_i[d*CW +: CW]))
-                                        : LW'(cost_i[d*CW +: CW]);
-  end
   end
 endmodule

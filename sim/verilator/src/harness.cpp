@@ -95,7 +95,8 @@ std::vector<std::pair<std::uint8_t, std::uint32_t>> table_writes(const stereo::R
 
 std::vector<std::pair<std::uint8_t, std::uint32_t>> register_writes(const BuildInfo& b,
                                                                     const stereo::StereoConfig& c,
-                                                                    const stereo::RectTable* rect) {
+                                                                    const stereo::RectTable* rect,
+                                                                    RectSchedule* schedule) {
   const std::string problem = c.validate();
   if (!problem.empty()) throw Error("rtl: " + problem);
   if (c.disparities != b.disparities || stereo::census_width(c.census) != b.census_w ||
@@ -119,6 +120,9 @@ std::vector<std::pair<std::uint8_t, std::uint32_t>> register_writes(const BuildI
     const RectSchedule sc = rect_schedule(b, *rect);
     rect_reg = (1u << 16) | (static_cast<std::uint32_t>(sc.lag_rows) << 8) |
                static_cast<std::uint32_t>(rect->grid_shift);
+    if (schedule != nullptr) *schedule = sc;
+  } else if (schedule != nullptr) {
+    *schedule = RectSchedule{};
   }
   return {{kRegWidth, static_cast<std::uint32_t>(c.width)},
           {kRegHeight, static_cast<std::uint32_t>(c.height)},
@@ -141,6 +145,7 @@ SessionReport run_impl(Dut& dut, const std::vector<FrameSpec>& frames, const Run
   };
   std::vector<cv::Mat> expected(frames.size());
   std::vector<int> lag(frames.size(), 0);
+  std::vector<std::vector<std::pair<std::uint8_t, std::uint32_t>>> writes(frames.size());
   double budget = 10000;
   for (std::size_t f = 0; f < frames.size(); ++f) {
     const FrameSpec& fs = frames[f];
@@ -149,9 +154,10 @@ SessionReport run_impl(Dut& dut, const std::vector<FrameSpec>& frames, const Run
         fs.config.height != fs.left.rows) {
       throw Error("rtl harness: frame " + std::to_string(f) + " has inconsistent images");
     }
-    (void)register_writes(b, fs.config, fs.rect.get());  // validates
+    RectSchedule sc;
+    writes[f] = register_writes(b, fs.config, fs.rect.get(), &sc);  // validates
+    lag[f] = sc.lag_rows;
     if (fs.rect) {
-      lag[f] = rect_schedule(b, *fs.rect).lag_rows;
       budget += 4.0 * static_cast<double>(fs.rect->nodes_x) * fs.rect->nodes_y + 100.0;
     }
     model::StereoModel m(fs.config, fs.rect);
@@ -187,7 +193,7 @@ SessionReport run_impl(Dut& dut, const std::vector<FrameSpec>& frames, const Run
       for (const auto& w : table_writes(*t)) regq.push_back(w);
       loaded = t;
     }
-    for (const auto& w : register_writes(b, frames[f].config, t)) regq.push_back(w);
+    for (const auto& w : writes[f]) regq.push_back(w);
     regs_frame = f;
     pending = -1;
   };
@@ -342,8 +348,9 @@ SessionReport run_session(Dut& dut, const std::vector<FrameSpec>& frames, const 
 void run_frame(Dut& dut, const stereo::StereoConfig& config, const stereo::RectTable* rect,
                bool load_table, const cv::Mat& left, const cv::Mat& right, cv::Mat& disparity) {
   const BuildInfo& b = dut.info();
-  auto writes = register_writes(b, config, rect);
-  const int lag = rect != nullptr ? rect_schedule(b, *rect).lag_rows : 0;
+  RectSchedule sc;
+  auto writes = register_writes(b, config, rect, &sc);
+  const int lag = sc.lag_rows;
   if (rect != nullptr && load_table) {
     auto tw = table_writes(*rect);
     writes.insert(writes.begin(), tw.begin(), tw.end());

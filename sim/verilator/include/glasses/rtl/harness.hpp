@@ -73,10 +73,12 @@ RectSchedule rect_schedule(const BuildInfo& build, const stereo::RectTable& tabl
 /// LAT of rtl/README.md: word k of a frame is pushed in step k + LAT (rect_lag = K, 0 when off).
 long latency_steps(const BuildInfo& build, int width, int rect_lag = 0);
 
-/// Register values of a config (address, value), with rectification on for a non-null table;
-/// throws glasses::Error if the build cannot run it.
+/// Register values of a config (address, value), with rectification on for a non-null table
+/// (its schedule, zero without a table, into *schedule when given); throws glasses::Error if the
+/// build cannot run it.
 std::vector<std::pair<std::uint8_t, std::uint32_t>> register_writes(
-    const BuildInfo& build, const stereo::StereoConfig& c, const stereo::RectTable* rect = nullptr);
+    const BuildInfo& build, const stereo::StereoConfig& c, const stereo::RectTable* rect = nullptr,
+    RectSchedule* schedule = nullptr);
 
 /// Register writes that load a table's nodes into the rectify stage's memories.
 std::vector<std::pair<std::uint8_t, std::uint32_t>> table_writes(const stereo::RectTable& table);
