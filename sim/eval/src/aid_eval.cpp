@@ -79,6 +79,20 @@ nlohmann::ordered_json jrate(const Rate& r) {
   return {{"rate", jnum(r.value())}, {"hits", r.hits}, {"frames", r.total}};
 }
 
+/// The bins of a one-dimensional table that saw frames: rate, hits, frames and the bin's name.
+template <std::size_t N, std::size_t E>
+nlohmann::ordered_json jbins(const std::array<Rate, N>& rates, const std::array<double, E>& edges,
+                             const char* key) {
+  nlohmann::ordered_json bins = nlohmann::ordered_json::array();
+  for (std::size_t b = 0; b < N; ++b) {
+    if (rates[b].total == 0) continue;
+    nlohmann::ordered_json e = jrate(rates[b]);
+    e[key] = bin_name(b, edges, " m");
+    bins.push_back(e);
+  }
+  return bins;
+}
+
 }  // namespace
 
 double Rate::value() const {
@@ -547,22 +561,8 @@ nlohmann::ordered_json counts_json(const EvalCounts& c) {
         standing.push_back(e);
       }
   j["standing"] = standing;
-  nlohmann::ordered_json hanging = nlohmann::ordered_json::array();
-  for (std::size_t b = 0; b < kClearanceBins; ++b)
-    if (c.hanging[b].total > 0) {
-      nlohmann::ordered_json e = jrate(c.hanging[b]);
-      e["clearance"] = bin_name(b, kClearanceEdges, " m");
-      hanging.push_back(e);
-    }
-  j["hanging"] = hanging;
-  nlohmann::ordered_json dropoff = nlohmann::ordered_json::array();
-  for (std::size_t b = 0; b < kDepthBins; ++b)
-    if (c.dropoff[b].total > 0) {
-      nlohmann::ordered_json e = jrate(c.dropoff[b]);
-      e["depth"] = bin_name(b, kDepthEdges, " m");
-      dropoff.push_back(e);
-    }
-  j["dropoff"] = dropoff;
+  j["hanging"] = jbins(c.hanging, kClearanceEdges, "clearance");
+  j["dropoff"] = jbins(c.dropoff, kDepthEdges, "depth");
   j["standing_020_1to3"] = jrate(c.standing_020_1to3);
   j["standing_010_1to3"] = jrate(c.standing_010_1to3);
   j["hanging_150"] = jrate(c.hanging_150);
