@@ -47,7 +47,7 @@ cross:
 test-arm:
 	@bash scripts/deps.sh test cross --arch $(CROSS_ARCH)
 	@bash tests/deploy/test_arm.sh test $(CROSS_ARCH) $(abspath $(BUILD))/cross-$(CROSS_ARCH) \
-	  $(abspath $(BUILD))/device-x86
+	  $(abspath $(BUILD))/device-x86-list
 # The Debian package (packaging/): $(BUILD)/package-ARCH/package/glasses_VERSION_ARCH.deb.
 package:
 	@bash scripts/deps.sh test $(if $(filter-out $(shell dpkg --print-architecture),$(PACKAGE_ARCH)),cross --arch $(PACKAGE_ARCH))

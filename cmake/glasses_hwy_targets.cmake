@@ -4,6 +4,51 @@
 # that a cross build says whether it has NEON. Nothing is run: the set is read back from an object
 # file, which works the same for the build machine and a cross target.
 set(_glasses_hwy_probe_dir ${CMAKE_BINARY_DIR}/CMakeFiles/glasses_hwy_targets)
+set(_glasses_hwy_disabled "HWY_SVE | HWY_SVE2 | HWY_SVE_256 | HWY_SVE2_128 | HWY_RVV")
+
+# `make demo` only (scripts/demo.sh): the kernels for the best x86 target of the machine that builds
+# and SCALAR instead of all six, which cuts that file (the longest compilation of the demo's build)
+# from 59 s to 23 s of CPU. On the building machine the program runs the same kernels as a full
+# build; elsewhere it may fall back to SCALAR. Off by default and in every other build; ignored
+# when cross compiling and on Arm (NEON and SCALAR are all there is).
+option(GLASSES_HWY_NATIVE_ONLY "Fast engine kernels for this machine's best Highway target and SCALAR only (make demo)" OFF)
+if(GLASSES_HWY_NATIVE_ONLY AND NOT CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|i.86)$")
+  file(WRITE ${_glasses_hwy_probe_dir}/best.cpp "
+#define HWY_COMPILE_ALL_ATTAINABLE
+#define HWY_WANT_AVX3_DL
+#define HWY_DISABLED_TARGETS (${_glasses_hwy_disabled})
+#include <hwy/highway.h>
+#include <hwy/targets.h>
+#include <cstdint>
+#include <cstdio>
+int main() {
+  const std::int64_t usable = hwy::SupportedTargets() & HWY_TARGETS;
+  std::printf(\"GLASSES_HWY_BEST[%s]\\n\", hwy::TargetName(usable & -usable));
+}
+")
+  try_run(_glasses_hwy_best_run _glasses_hwy_best_built ${_glasses_hwy_probe_dir}/best
+    ${_glasses_hwy_probe_dir}/best.cpp
+    LINK_LIBRARIES hwy::hwy
+    CXX_STANDARD 20
+    COMPILE_OUTPUT_VARIABLE _glasses_hwy_best_log
+    RUN_OUTPUT_VARIABLE _glasses_hwy_best_out)
+  string(REGEX MATCH "GLASSES_HWY_BEST\\[([A-Z0-9_]+)\\]" _glasses_hwy_best_line "${_glasses_hwy_best_out}")
+  set(_glasses_hwy_best "${CMAKE_MATCH_1}")
+  if(_glasses_hwy_best_built AND _glasses_hwy_best_run EQUAL 0 AND _glasses_hwy_best)
+    foreach(_glasses_hwy_x86 AVX3_DL AVX3 AVX2 SSE4 SSSE3)
+      if(NOT _glasses_hwy_x86 STREQUAL _glasses_hwy_best)
+        string(APPEND _glasses_hwy_disabled " | HWY_${_glasses_hwy_x86}")
+      endif()
+    endforeach()
+    # Every file of the build (only fast_kernels.cpp dispatches; tests are off in make demo).
+    add_compile_definitions("HWY_DISABLED_TARGETS=(${_glasses_hwy_disabled})")
+    message(STATUS "GLASSES_HWY_NATIVE_ONLY: fast engine kernels for ${_glasses_hwy_best} (this machine's best) and SCALAR only")
+  else()
+    message(WARNING "GLASSES_HWY_NATIVE_ONLY: could not determine this machine's best Highway target;"
+      " compiling every attainable one:\n${_glasses_hwy_best_log}${_glasses_hwy_best_out}")
+  endif()
+endif()
+
 set(_glasses_hwy_bits "")
 foreach(_bit RANGE 63 0 -1)
   string(APPEND _glasses_hwy_bits "BIT(${_bit}), ")
@@ -11,7 +56,7 @@ endforeach()
 file(WRITE ${_glasses_hwy_probe_dir}/probe.cpp "
 #define HWY_COMPILE_ALL_ATTAINABLE
 #define HWY_WANT_AVX3_DL
-#define HWY_DISABLED_TARGETS (HWY_SVE | HWY_SVE2 | HWY_SVE_256 | HWY_SVE2_128 | HWY_RVV)
+#define HWY_DISABLED_TARGETS (${_glasses_hwy_disabled})
 #include <hwy/highway.h>
 #define BIT(n) static_cast<char>('0' + ((static_cast<unsigned long long>(HWY_TARGETS) >> (n)) & 1u))
 extern const char glasses_hwy_targets[];

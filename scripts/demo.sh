@@ -15,16 +15,32 @@ root="$(cd "$(dirname "$0")/.." && pwd)"
 start=$(date +%s)
 mkdir -p "$(dirname "$build")"
 say() { echo "demo: $* ($(($(date +%s) - start)) s)"; }
+# cpu = CPU seconds (user + sys) of this script's finished child processes so far, as bash's
+# `times` counts them (called in this shell, never in $(...): a subshell's count starts at zero).
+cpu_now() {
+  times >"$build.times"
+  cpu=$(awk 'NR == 2 { t = 0; for (i = 1; i <= 2; i++) { split($i, p, /[ms]/); t += p[1] * 60 + p[2] }
+    printf "%.0f", t }' "$build.times")
+  rm -f "$build.times"
+}
 
 say "checking the Debian packages the demo needs (scripts/deps.sh demo)"
 bash "$root/scripts/deps.sh" demo
 if [ ! -f "$build/CMakeCache.txt" ]; then
-  say "configuring the development build in $build (no tests, no RTL)"
+  # OpenCV: the demo tier installs the module -dev packages without libopencv-dev, which alone
+  # has OpenCV's CMake configuration; cmake/cross/OpenCV describes the same targets over them.
+  # The fast engine's kernels for this machine's best Highway target and SCALAR only.
+  opencv=()
+  dpkg-query -W -f='${db:Status-Status}' libopencv-dev 2>/dev/null | grep -qx installed ||
+    opencv=(-DOpenCV_DIR="$root/cmake/cross/OpenCV")
+  say "configuring the development build in $build (no tests, no RTL, Highway: this machine's best target and SCALAR)"
   cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DGLASSES_TESTS=OFF \
-    -DGLASSES_RTL=OFF >"$build.configure.log" 2>&1 ||
+    -DGLASSES_RTL=OFF -DGLASSES_HWY_NATIVE_ONLY=ON "${opencv[@]}" >"$build.configure.log" 2>&1 ||
     { tail -20 "$build.configure.log"; echo "demo: configuring failed (log: $build.configure.log)" >&2; exit 1; }
 fi
 say "building the development program glasses with $(nproc) jobs (each step is shown)"
+cpu_now
+cpu_before=$cpu
 # Ninja's progress, one line per step: "[12/140] compiling host/stereo/src/fast_kernels.cpp".
 set +e
 cmake --build "$build" -j "$(nproc)" --target glasses 2>&1 |
@@ -33,7 +49,8 @@ cmake --build "$build" -j "$(nproc)" --target glasses 2>&1 |
 status=${PIPESTATUS[0]}
 set -e
 [ "$status" -eq 0 ] || { echo "demo: the build failed" >&2; exit 1; }
-say "built $build/bin/glasses; running the demo"
+cpu_now
+say "built $build/bin/glasses (CPU time of the build: $((cpu - cpu_before)) s); running the demo"
 mkdir -p "$out"
 rm -rf "$out/speech" && mkdir -p "$out/speech"
 

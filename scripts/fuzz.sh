@@ -12,6 +12,7 @@
 #   --short      the fixed run of `make test`: 3000 inputs per target from a fresh copy of the
 #                seeds with a fixed seed, then the planted-crash check
 #   --planted    only the planted-crash check: passes when the fuzzer catches the planted overflow
+#   FUZZ_NICE=N  niceness of the fuzzer processes (default 10)
 # Each target's corpus grows in BUILD/corpus/NAME (the seeds in tests/fuzz/corpus/NAME are read,
 # never written); crash inputs go to BUILD/crashes/NAME. Exit status 1 when any target crashed,
 # 77 (ctest's skip) when clang is not installed, 2 when the build failed.
@@ -23,6 +24,7 @@ max_time=3600
 targets=""
 short=0
 planted_only=0
+nice_level="${FUZZ_NICE:-10}"  # the long runs of a dedicated core may use FUZZ_NICE=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --build) build="$2"; shift 2 ;;
@@ -50,7 +52,13 @@ configure_and_build() {
       "-DCMAKE_C_FLAGS=$flags" "-DCMAKE_CXX_FLAGS=$flags" >"$build.configure.log" 2>&1 ||
       { cat "$build.configure.log" >&2; exit 2; }
   fi
-  nice -n 10 cmake --build "$build" -j 2 --target fuzz_targets >"$build/fuzz-build.log" 2>&1 ||
+  # Only what runs is built: one target's run does not wait for the others' libraries.
+  local build_targets=(fuzz_targets)
+  if [ -n "$targets" ] && [ $short -eq 0 ] && [ $planted_only -eq 0 ]; then
+    build_targets=()
+    for name in $targets; do build_targets+=("fuzz_$name"); done
+  fi
+  nice -n 10 cmake --build "$build" -j 2 --target "${build_targets[@]}" >"$build/fuzz-build.log" 2>&1 ||
     { tail -n 40 "$build/fuzz-build.log" >&2; exit 2; }
 }
 
@@ -67,8 +75,15 @@ run_target() {
   before=$(find "$crashes" -type f | wc -l)
   local status=0
   # The first folder is where new inputs go; seeds and regressions are only read.
-  ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1 \
-    nice -n 10 "$build/bin/fuzz_$name" "${seed_args[@]}" -runs="$n" -max_total_time="$t" \
+  # quarantine_size_mb=16 (ASan's default is 256): the loaders allocate at most about 0.2 MB per
+  # input, so a freed block stays poisoned for dozens of inputs (every use after free inside one
+  # input is still caught), and the parsers of files run 2-3 times faster without the page faults
+  # of cycling 256 MB. The loaders that read a path get their temporary file in /dev/shm.
+  local tmp="${TMPDIR:-/tmp}"
+  if [ -d /dev/shm ] && [ -w /dev/shm ]; then tmp=/dev/shm; fi
+  TMPDIR="$tmp" ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:quarantine_size_mb=16 \
+    UBSAN_OPTIONS=print_stacktrace=1 \
+    nice -n "$nice_level" "$build/bin/fuzz_$name" "${seed_args[@]}" -runs="$n" -max_total_time="$t" \
     -timeout=10 -rss_limit_mb=2048 -max_len=8192 -print_final_stats=1 \
     -artifact_prefix="$crashes/" "$work" "$root/tests/fuzz/corpus/$name" \
     $( [ -d "$root/tests/fuzz/regressions/$name" ] && echo "$root/tests/fuzz/regressions/$name") \

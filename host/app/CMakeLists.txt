@@ -28,7 +28,8 @@ target_link_libraries(glasses_app_device PUBLIC glasses_app_core glasses_link op
 function(glasses_app_command_library name)
   add_library(${name} STATIC src/cmd_run.cpp src/cmd_link.cpp src/cmd_calib.cpp)
   target_compile_definitions(${name} PRIVATE
-    GLASSES_PACKAGED_CALIB_DIR="${PROJECT_SOURCE_DIR}/host/calib/default")
+    GLASSES_PACKAGED_CALIB_DIR="${PROJECT_SOURCE_DIR}/host/calib/default"
+    GLASSES_INSTALLED_CALIB_DIR="/usr/share/glasses/calib")  # packaging/CMakeLists.txt
   target_link_libraries(${name} PUBLIC glasses_app_device glasses_haptic_core ${ARGN}
     PRIVATE nlohmann_json::nlohmann_json Threads::Threads glasses_warnings)
 endfunction()

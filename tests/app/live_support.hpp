@@ -26,6 +26,7 @@
 #include <thread>
 #include <vector>
 
+#include "../common/test_emulator.hpp"
 #include "glasses/link/stream.hpp"
 
 extern char** environ;
@@ -59,12 +60,14 @@ class Child {
     }
     std::vector<std::string> env(extra_env);
     for (char** e = environ; *e != nullptr; ++e) env.emplace_back(*e);
+    // Under qemu-user the program is a target binary (../common/test_emulator.hpp).
+    const std::vector<std::string> command = glasses::test::with_test_emulator(args);
     std::vector<char*> argv, envp;
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    for (const auto& a : command) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
     for (const auto& e : env) envp.push_back(const_cast<char*>(e.c_str()));
     envp.push_back(nullptr);
-    const int rc = posix_spawn(&pid_, args[0].c_str(), &fa, nullptr, argv.data(), envp.data());
+    const int rc = posix_spawn(&pid_, argv[0], &fa, nullptr, argv.data(), envp.data());
     posix_spawn_file_actions_destroy(&fa);
     if (rc != 0) throw std::runtime_error("cannot start " + args[0]);
     if (stdin_pipe != nullptr) {

@@ -94,8 +94,9 @@ lanes = {'avx3_dl': (64, 32), 'neon': (16, 8)}
 per = {'census-plane0': lambda n8, n16: 2 * 7.75 / n8, 'pixel-head': lambda n8, n16: 1,
        'd-sweep': lambda n8, n16: 1, 'pixel-tail': lambda n8, n16: 1,
        'select8-reduce': lambda n8, n16: 1 / 8, 'select-winner': lambda n8, n16: 1,
-       'subpixel': lambda n8, n16: 1, 'lr-merge': lambda n8, n16: 1 / n16,
-       'lr-check': lambda n8, n16: 1, 'median': lambda n8, n16: 1 / n16}
+       'subpixel': lambda n8, n16: 1, 'subpixel8': lambda n8, n16: 1 / 8,
+       'lr-merge': lambda n8, n16: 1 / n16, 'lr-check': lambda n8, n16: 1,
+       'lr-check8': lambda n8, n16: 1 / 8, 'median': lambda n8, n16: 1 / n16}
 print('%-8s %-15s %-15s %10s %11s %12s %10s %10s' % ('target', 'mca-cpu', 'region', 'instr/iter',
       'cycles/iter', 'rthroughput', 'iter/pixel', 'cyc/pixel'))
 tot = collections.defaultdict(lambda: [0.0, 0.0])

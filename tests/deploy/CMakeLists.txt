@@ -34,10 +34,12 @@ foreach(fragment ${deploy_fragments})
 endforeach()
 
 # arm64 in `make test`: the development build's ctest configures and builds the arm64 device build
-# and the x86 device build inside this build folder (cross-arm64/, device-x86/), compares their
-# test lists and runs the arm64 tests under qemu (test_arm.sh; `make test-arm` does the same by
-# hand). armhf joins with -DGLASSES_TEST_ARMHF=ON (README: its time).
-option(GLASSES_TEST_ARM64 "make test: the arm64 device build and its tests under qemu" OFF)
+# and the x86 device build's test programs inside this build folder (cross-arm64/,
+# device-x86-list/), compares their test lists and runs the arm64 tests under qemu (test_arm.sh;
+# `make test-arm` does the same by hand; tests that start a target program themselves put
+# GLASSES_TEST_EMULATOR in front of it, tests/common/test_emulator.hpp). armhf joins with
+# -DGLASSES_TEST_ARMHF=ON (README, "Cross builds and tests under qemu": its time).
+option(GLASSES_TEST_ARM64 "make test: the arm64 device build and its tests under qemu" ON)
 option(GLASSES_TEST_ARMHF "make test: the armhf device build and its tests under qemu" OFF)
 if(GLASSES_DEV AND NOT CMAKE_CROSSCOMPILING)
   set(deploy_arches)
@@ -53,8 +55,9 @@ if(GLASSES_DEV AND NOT CMAKE_CROSSCOMPILING)
     string(SUBSTRING "${arch}" 1 -1 rest)
     add_test(NAME Deploy.Cross${first}${rest}UnderQemu
       COMMAND env JOBS=2 bash ${CMAKE_CURRENT_SOURCE_DIR}/test_arm.sh test ${arch}
-              ${CMAKE_BINARY_DIR}/cross-${arch} ${CMAKE_BINARY_DIR}/device-x86)
-    # Both device builds are in the same device-x86/ folder: one at a time.
+              ${CMAKE_BINARY_DIR}/cross-${arch} ${CMAKE_BINARY_DIR}/device-x86-list)
+    # Both passes list the same device-x86-list/ folder: one at a time. Every test inside has its
+    # own time limit too (test_arm.sh).
     set_tests_properties(Deploy.Cross${first}${rest}UnderQemu PROPERTIES TIMEOUT 3600
       RESOURCE_LOCK deploy_device_x86)
   endforeach()

@@ -45,8 +45,8 @@ int differing_words(const cv::Mat& got, const cv::Mat& want, std::string& first)
 }
 
 /// The targets to check: those the engine dispatches to on this CPU, plus the one this file is
-/// compiled for (HWY_STATIC_TARGET: NEON on armhf built with -mfpu=neon, where Debian's libhwy
-/// does not detect NEON at run time; HasTheSimdAndTheScalarTarget reports that separately).
+/// compiled for (HWY_STATIC_TARGET, NEON on Arm), should the engine not list it
+/// (HasTheSimdAndTheScalarTarget and DispatchesToTheSimdTargetByItself report that separately).
 std::vector<std::int64_t> targets_to_check() {
   std::vector<std::int64_t> targets = stereo::fast_engine_targets();
   bool has_static = false;
@@ -78,6 +78,19 @@ TEST(FastGolden, HasTheSimdAndTheScalarTarget) {
   }
   EXPECT_TRUE(scalar) << "no portable (EMU128/SCALAR) target among " << target_names();
   EXPECT_TRUE(simd) << "no SIMD target (NEON on Arm) among " << target_names();
+}
+
+// Without a forced target the engine runs its SIMD code: on armhf Debian's libhwy reports only
+// its portable targets, and the engine takes NEON itself when the CPU has it (fast_kernels.cpp).
+TEST(FastGolden, DispatchesToTheSimdTargetByItself) {
+  const std::string active = stereo::fast_engine_active_target();
+  std::printf("fast engine runs %s\n", active.c_str());
+#if HWY_ARCH_ARM
+  EXPECT_EQ(active, "NEON");
+#else
+  EXPECT_NE(active, hwy::TargetName(HWY_EMU128));
+  EXPECT_NE(active, hwy::TargetName(HWY_SCALAR));
+#endif
 }
 
 class FastGoldenCase : public ::testing::TestWithParam<deploy::GoldenCase> {};
@@ -119,13 +132,8 @@ INSTANTIATE_TEST_SUITE_P(Cases, FastGoldenCase, ::testing::ValuesIn(deploy::gold
                            return name;
                          });
 
-// The row wavefront over two threads gives the same words (on x86; see the skip on Arm).
+// The row wavefront over two threads gives the same words on every target.
 TEST(FastGolden, TwoThreadWavefront) {
-#if HWY_ARCH_ARM
-  GTEST_SKIP() << "known problem: with 2 threads the fast engine does not finish its first frame "
-                  "under qemu-user (NEON and SCALAR; 1 thread is bit-exact); see README, "
-                  "\"Deploying on an Odroid\"";
-#endif
   const deploy::GoldenCase c = deploy::golden_cases().back();
   cv::Mat left;
   cv::Mat right;

@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -15,6 +16,8 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "../common/test_emulator.hpp"
 
 extern char** environ;
 
@@ -39,10 +42,13 @@ class HapticEmulatorProcess {
     posix_spawn_file_actions_adddup2(&fa, out[1], STDOUT_FILENO);
     posix_spawn_file_actions_addclose(&fa, in[1]);
     posix_spawn_file_actions_addclose(&fa, out[0]);
-    const std::string log_name = log_.string();
-    std::vector<char*> argv = {const_cast<char*>(exe.c_str()), const_cast<char*>("--log"),
-                               const_cast<char*>(log_name.c_str()), nullptr};
-    const int spawned = posix_spawn(&pid_, exe.c_str(), &fa, nullptr, argv.data(), environ);
+    // Under qemu-user the emulator is a target program too (../common/test_emulator.hpp).
+    std::vector<std::string> words =
+        glasses::test::with_test_emulator({exe, "--log", log_.string()});
+    std::vector<char*> argv;
+    for (std::string& w : words) argv.push_back(w.data());
+    argv.push_back(nullptr);
+    const int spawned = posix_spawn(&pid_, argv[0], &fa, nullptr, argv.data(), environ);
     posix_spawn_file_actions_destroy(&fa);
     close(in[0]);
     close(out[1]);

@@ -18,12 +18,18 @@ void* operator new(std::size_t n) {
   if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
   throw std::bad_alloc();
 }
+// At -O1 (the ASan + UBSan build of scripts/sanitize.sh) gcc inlines these into gtest's test
+// factory, sees free() on a pointer from a new-expression and warns (-Wmismatched-new-delete),
+// not knowing that the operator new above is malloc. The pairing is right; silence that only here.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void operator delete(void* p) noexcept {
   std::free(p);
 }
 void operator delete(void* p, std::size_t) noexcept {
   std::free(p);
 }
+#pragma GCC diagnostic pop
 
 namespace glasses::feedback {
 namespace {

@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <string>
 
+#include "../common/test_emulator.hpp"
 #include "glasses/feedback/audio.hpp"
 
 namespace glasses::feedback {
@@ -28,7 +29,19 @@ using namespace std::chrono_literals;
 
 // The deadlines of docs/faults.md.
 constexpr auto kMissingDeviceDeadline = 200ms;  // factory to "speech off" reported
-constexpr auto kShutdownDeadline = 400ms;       // destructor returns, whatever the device does
+// On the board's CPU; under qemu-user (make test-arm: an instruction-set emulator, about ten times
+// slower at opening ALSA's configuration) the same sequence gets ten times as long.
+int emulator_slack() {
+  return glasses::test::under_test_emulator() ? 10 : 1;
+}
+int missing_device_deadline_ms() {
+  return static_cast<int>(kMissingDeviceDeadline.count()) * emulator_slack();
+}
+// say() only hands the message to the audio thread.
+double say_limit_ms() {
+  return 5.0 * emulator_slack();
+}
+constexpr auto kShutdownDeadline = 400ms;  // destructor returns, whatever the device does
 static_assert(AsyncAudioOutput::kDefaultShutdownMs < 400);
 
 double ms_since(Clock::time_point t0) {
@@ -111,18 +124,18 @@ TEST_F(AudioFault, MissingDeviceIsOneLineAndSpeechOff) {
   {
     auto out = make_audio_output("alsa:glasses_no_such_device", "en");  // no throw: the aid goes on
     const double factory_ms = ms_since(t0);
-    const bool idle = out->wait_idle(static_cast<int>(kMissingDeviceDeadline.count()));
+    const bool idle = out->wait_idle(missing_device_deadline_ms());
     error = out->error();
     const double reported_ms = ms_since(t0);
     EXPECT_TRUE(idle);
-    EXPECT_LT(reported_ms, static_cast<double>(kMissingDeviceDeadline.count()))
+    EXPECT_LT(reported_ms, static_cast<double>(missing_device_deadline_ms()))
         << "factory " << factory_ms << " ms";
     for (int i = 0; i < 3; ++i) {
       const auto t_say = Clock::now();
       out->say("Obstacle, 2 metres");
-      EXPECT_LT(ms_since(t_say), 5.0) << "say() never waits";
+      EXPECT_LT(ms_since(t_say), say_limit_ms()) << "say() never waits";
     }
-    EXPECT_TRUE(out->wait_idle(static_cast<int>(kMissingDeviceDeadline.count())));
+    EXPECT_TRUE(out->wait_idle(missing_device_deadline_ms()));
     EXPECT_EQ(out->stats().played, 0);
     EXPECT_GE(out->stats().failed, 1) << "each message tries the device again";
   }
@@ -134,7 +147,7 @@ TEST_F(AudioFault, MissingDeviceIsOneLineAndSpeechOff) {
   EXPECT_EQ(error.find('\n'), std::string::npos) << error;
   EXPECT_EQ(count_lines_with(err, "audio:"), 1) << "printed once, not per message:\n" << err;
   EXPECT_EQ(count_lines_with(err, "ALSA lib"), 0) << "ALSA's own chatter is silenced:\n" << err;
-  EXPECT_LT(total_ms, 2.0 * static_cast<double>(kMissingDeviceDeadline.count()));
+  EXPECT_LT(total_ms, 2.0 * static_cast<double>(missing_device_deadline_ms()));
 }
 
 TEST_F(AudioFault, DeviceWedgedWhileOpeningNeverHangsShutdown) {
@@ -167,7 +180,7 @@ TEST_F(AudioFault, DeviceWedgedWhilePlayingNeverHangsShutdown) {
     ASSERT_EQ(out->error(), "");
     const auto t0 = Clock::now();
     out->say("Obstacle, 2 metres. Obstacle, 1 metre.");
-    EXPECT_LT(ms_since(t0), 5.0) << "say() never waits";
+    EXPECT_LT(ms_since(t0), say_limit_ms()) << "say() never waits";
     // Wait until the pipe is full: the audio thread is then blocked in the plugin's write().
     int queued = 0;
     const auto end = Clock::now() + 20s;

@@ -11,6 +11,15 @@ glasses=$1
 make_bit=$2
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
+# Under qemu-user (make test-arm) both programs are target binaries: run them through the emulator
+# that tests/deploy/test_arm.sh names in GLASSES_TEST_EMULATOR (the kernel has no binfmt entry).
+if [ -n "${GLASSES_TEST_EMULATOR:-}" ]; then
+  for tool in glasses make_bit; do
+    printf '#!/bin/sh\nexec %s "%s" "$@"\n' "$GLASSES_TEST_EMULATOR" "${!tool}" >"$work/$tool-target"
+    chmod +x "$work/$tool-target"
+    printf -v "$tool" '%s' "$work/$tool-target"
+  done
+fi
 failures=0
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 # expect STATUS DESCRIPTION -- command...; the output is in $work/out

@@ -19,6 +19,8 @@
 #include <string>
 #include <vector>
 
+#include "../common/test_emulator.hpp"
+
 // libserialport 0.1.1 reads the modem lines (TIOCMGET) when it opens a port and gives up when
 // that fails, which it always does on a pseudo-terminal. This test binary interposes ioctl() so
 // that modem-line requests on a pty succeed with "no lines set"; everything else goes to the
@@ -67,12 +69,13 @@ class Emulator {
     posix_spawn_file_actions_addclose(&fa, in[1]);
     posix_spawn_file_actions_addclose(&fa, out[0]);
     const std::string exe = GLASSES_HAPTIC_EMULATOR;
-    const std::string log = log_.string();
-    std::vector<char*> argv = {const_cast<char*>(exe.c_str()), const_cast<char*>("--log"),
-                               const_cast<char*>(log.c_str())};
-    for (const std::string& a : extra) argv.push_back(const_cast<char*>(a.c_str()));
+    std::vector<std::string> words = {exe, "--log", log_.string()};
+    words.insert(words.end(), extra.begin(), extra.end());
+    words = glasses::test::with_test_emulator(words);  // under qemu-user: a target program
+    std::vector<char*> argv;
+    for (std::string& w : words) argv.push_back(w.data());
     argv.push_back(nullptr);
-    if (posix_spawn(&pid_, exe.c_str(), &fa, nullptr, argv.data(), environ) != 0) {
+    if (posix_spawn(&pid_, argv[0], &fa, nullptr, argv.data(), environ) != 0) {
       throw std::runtime_error("cannot start " + exe);
     }
     posix_spawn_file_actions_destroy(&fa);

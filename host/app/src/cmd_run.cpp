@@ -276,11 +276,17 @@ void print_totals(const RunTotals& totals, std::size_t dropped, int spoken, int 
 }
 
 /// Where the packaged nominal calibrations are: $GLASSES_CALIB_DIR, else the build's own
-/// host/calib/default (GLASSES_PACKAGED_CALIB_DIR).
+/// host/calib/default (GLASSES_PACKAGED_CALIB_DIR) when the program runs where it was built,
+/// else where the Debian package installs them (GLASSES_INSTALLED_CALIB_DIR), so that the
+/// installed program finds them from a terminal as well as from its service.
 std::string packaged_calibration_dir() {
   const char* env = std::getenv("GLASSES_CALIB_DIR");
-  return env != nullptr && *env != '\0' ? std::string(env)
-                                        : std::string(GLASSES_PACKAGED_CALIB_DIR);
+  if (env != nullptr && *env != '\0') return std::string(env);
+  std::error_code ec;
+  if (std::filesystem::is_directory(GLASSES_PACKAGED_CALIB_DIR, ec)) {
+    return std::string(GLASSES_PACKAGED_CALIB_DIR);
+  }
+  return std::string(GLASSES_INSTALLED_CALIB_DIR);
 }
 
 /// The glasses' calibration by the precedence of docs/protocol.md: --calib, else the one the

@@ -4,9 +4,13 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstdint>
 #include <exception>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <new>
 #include <string_view>
 #include <system_error>
@@ -30,6 +34,82 @@ std::string size_text(const cv::Mat& m) {
 
 /// The largest matrix of a calibration (D: 14 coefficients; Q: 4x4).
 constexpr int kMaxMatrixSide = 16;
+
+/// A calibration is a few kilobytes; the text is read whole for the layout check below.
+constexpr std::uintmax_t kMaxCalibrationBytes = 1 << 20;
+
+/// OpenCV 4.6's YAML parser loops for ever when the root collection ends before the end of the
+/// file and the next line starts with '-' but not '---' (found by tests/fuzz, regressions/
+/// calibration/timeout-yaml-line-after-root.yaml): content on the '---' line, a line indented
+/// less than the first key, a line after '...'. A calibration is a block map (per document), so
+/// the text is checked for that layout before OpenCV parses it; "" when it holds, else the
+/// problem.
+std::string yaml_layout_problem(const std::string& text) {
+  if (text.find('\0') != std::string::npos) return "it holds a NUL byte (not a text file)";
+  std::string_view rest(text);
+  if (rest.substr(0, 3) == "\xEF\xBB\xBF") rest.remove_prefix(3);
+  if (rest.substr(0, 5) != "%YAML") return "";  // OpenCV reads it as JSON or XML, or refuses it
+  enum class State { kBeforeRoot, kInRoot, kAfterEnd } state = State::kBeforeRoot;
+  bool document_started = false;  // a '---' seen, the root not yet
+  std::size_t root_indent = 0;
+  int line_number = 1;
+  rest.remove_prefix(std::min(rest.size(), rest.find('\n')));  // the %YAML directive
+  while (!rest.empty()) {
+    rest.remove_prefix(1);  // '\n'
+    ++line_number;
+    std::string_view line = rest.substr(0, rest.find('\n'));
+    rest.remove_prefix(line.size());
+    const std::size_t indent = std::min(line.size(), line.find_first_not_of(' '));
+    std::string_view content = line.substr(indent);
+    while (!content.empty() && (content.back() == '\r' || content.back() == ' '))
+      content.remove_suffix(1);
+    if (content.empty() || content.front() == '#') continue;
+    const auto nothing_after = [&](std::size_t n) {
+      const std::string_view tail = content.substr(n);
+      const std::size_t more = tail.find_first_not_of(' ');
+      return more == std::string_view::npos || tail[more] == '#';
+    };
+    switch (state) {
+      case State::kBeforeRoot:
+        // Directives, then at most one '---': OpenCV parses whatever follows it as the root.
+        if (!document_started && content.front() == '%') continue;
+        if (!document_started && content.substr(0, 3) == "---") {
+          if (!nothing_after(3))
+            return fmt::format("line {}: nothing may follow '---' on its line", line_number);
+          document_started = true;
+          continue;
+        }
+        if (!(std::isalnum(static_cast<unsigned char>(content.front())) ||
+              content.front() == '_')) {
+          return fmt::format("line {}: the calibration must be a map of keys", line_number);
+        }
+        root_indent = indent;
+        document_started = false;
+        state = State::kInRoot;
+        break;
+      case State::kInRoot:
+        if (indent < root_indent) {
+          return fmt::format("line {} is indented less than the first key", line_number);
+        }
+        if (indent == root_indent && content.substr(0, 3) == "...") {
+          if (!nothing_after(3))
+            return fmt::format("line {}: nothing may follow '...' on its line", line_number);
+          state = State::kAfterEnd;
+        }
+        break;
+      case State::kAfterEnd:  // another document may follow (cv::FileStorage::APPEND writes one)
+        if (content.front() == '%') continue;
+        if (content.substr(0, 3) == "---" && nothing_after(3)) {
+          state = State::kBeforeRoot;
+          document_started = true;
+          continue;
+        }
+        return fmt::format("line {}: after '...' only a new document ('---') may follow",
+                           line_number);
+    }
+  }
+  return "";
+}
 
 /// An opencv-matrix map is checked before OpenCV reads it: cv::read allocates rows x cols first,
 /// so a damaged size asked it for gigabytes (found by tests/fuzz, regressions/calibration).
@@ -241,6 +321,16 @@ StereoCalibration read_calibration(const std::string& path) {
   try {
     if (!std::filesystem::is_regular_file(path)) {
       throw Error(fmt::format("calibration file {} does not exist or is not a file", path));
+    }
+    if (std::filesystem::file_size(path) > kMaxCalibrationBytes) {
+      throw Error(
+          fmt::format("calibration file {} is larger than {} bytes", path, kMaxCalibrationBytes));
+    }
+    std::ifstream in(path, std::ios::binary);
+    const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    if (!in.good() && !in.eof()) throw Error(fmt::format("cannot read calibration file {}", path));
+    if (const std::string problem = yaml_layout_problem(text); !problem.empty()) {
+      throw Error(fmt::format("cannot parse calibration file {}: {}", path, problem));
     }
     if (!fs.open(path, cv::FileStorage::READ) || !fs.isOpened()) {
       throw Error(fmt::format("cannot open calibration file {}", path));

@@ -177,7 +177,9 @@ HWY_INLINE V PathStepRegs(V lm, V l0, V lp, V cost, V p1, V m_p2) {
 
 // On the AVX-512 targets (32 u16 lanes: D64 is two vectors) the lane shifts below are cheaper
 // than the stall they avoid; on 128/256-bit vectors they cost more instructions than they save and
-// measured no faster (docs/engine-cost.md), so path A goes through memory there.
+// measured no faster (docs/engine-cost.md), so path A goes through memory there. The same targets
+// load B, C and E as aligned whole vectors and shift them by the same permutes (the loads one
+// element off cross a cache line every time on 64-byte vectors).
 #undef GLASSES_FAST_PATH_A_IN_REGISTERS
 #if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
 #define GLASSES_FAST_PATH_A_IN_REGISTERS 1
@@ -185,33 +187,37 @@ HWY_INLINE V PathStepRegs(V lm, V l0, V lp, V cost, V p1, V m_p2) {
 #define GLASSES_FAST_PATH_A_IN_REGISTERS 0
 #endif
 
+// Targets with native gathers vectorise the sub-pixel fit and the left-right check over pixels
+// (the others keep the scalar loops: Highway emulates gathers lane by lane there).
+#undef GLASSES_FAST_GATHER
+#if HWY_TARGET == HWY_AVX2 || HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
+#define GLASSES_FAST_GATHER 1
+#else
+#define GLASSES_FAST_GATHER 0
+#endif
+
 #if GLASSES_FAST_PATH_A_IN_REGISTERS
 // Path A (x-1 -> x) keeps its previous pixel's values in registers, the vectors prev[0 .. kN-1]
 // over d, because storing them and reloading them one lane off (d-1, d+1) would wait for the
 // stores to commit (a load that straddles two stores is not forwarded). The one-lane shifts across
-// vector boundaries are done on u32 lanes: a lane rotation (TableLookupLanes) and 16-bit shifts.
-// Lanes beyond d = 0 and d = D-1 read 0xFFFF, like the memory sentinels.
+// two vectors are one two-table word permute each (AVX512BW vpermt2w; Highway 1.0.3 has no 16-bit
+// TableLookupLanes, so the intrinsic is used on the target's raw vector): lanes beyond d = 0 and
+// d = D-1 read 0xFFFF, like the memory sentinels.
 template <class D16>
 struct LaneShifter {
-  using D32 = hn::Repartition<std::uint32_t, D16>;
-  using V32 = hn::Vec<D32>;
-  using Idx = decltype(hn::IndicesFromVec(D32(), hn::Zero(hn::RebindToSigned<D32>())));
-  D32 d32;
-  Idx up;    ///< lane k <- lane k-1 (rotating)
-  Idx down;  ///< lane k <- lane k+1 (rotating)
-  hn::Mask<D32> first;
-  hn::Mask<D32> last;
-  V32 ones;
+  using V = hn::Vec<D16>;
+  V up;    ///< lane k <- (lo, hi)[31 + k]: lane 0 = lo's last lane, lane k = hi's lane k-1
+  V down;  ///< lane k <- (lo, hi)[k + 1]: lane 31 = hi's lane 0, lane k = lo's lane k+1
+  V ones;
   HWY_INLINE LaneShifter() {
-    const hn::RebindToSigned<D32> di32;
-    const int n = static_cast<int>(hn::Lanes(d32));
-    const auto iota = hn::Iota(di32, 0);
-    const auto wrap = hn::Set(di32, n - 1);
-    up = hn::IndicesFromVec(d32, hn::And(hn::Add(iota, wrap), wrap));
-    down = hn::IndicesFromVec(d32, hn::And(hn::Add(iota, hn::Set(di32, 1)), wrap));
-    first = hn::RebindMask(d32, hn::Eq(iota, hn::Zero(di32)));
-    last = hn::RebindMask(d32, hn::Eq(iota, wrap));
-    ones = hn::Set(d32, 0xFFFFFFFFu);
+    const D16 d16;
+    up = hn::Iota(d16, 31);
+    down = hn::Iota(d16, 1);
+    ones = hn::Set(d16, std::uint16_t{0xFFFF});
+  }
+  /// Lanes (lo, hi) picked by idx: 0 .. 31 from lo, 32 .. 63 from hi.
+  static HWY_INLINE V Pick(V lo, V idx, V hi) {
+    return V{_mm512_permutex2var_epi16(lo.raw, idx.raw, hi.raw)};
   }
 };
 #endif
@@ -353,8 +359,10 @@ HWY_NOINLINE void ProcessRowT(D8 d8, const Params& p, const Shared& sh, Scratch&
   const int W = p.width;
   const int H = p.height;
   constexpr int D = kD;
-  const int n16 = static_cast<int>(hn::Lanes(d16));
-  const int n8 = static_cast<int>(hn::Lanes(d8));
+  // Compile-time lane counts (no scalable targets are compiled): with Lanes() GCC kept n16 as a
+  // run-time value, so that d0 / n16 was a division in every pixel at D128 on AVX-512.
+  constexpr int n16 = static_cast<int>(hn::MaxLanes(decltype(d16)()));
+  constexpr int n8 = static_cast<int>(hn::MaxLanes(D8()));
   const std::size_t ss = p.slot_stride;
   const std::size_t lr_len = p.lr_len;
   const std::size_t sum_stride = p.sum_stride;
@@ -431,13 +439,14 @@ HWY_NOINLINE void ProcessRowT(D8 d8, const Params& p, const Shared& sh, Scratch&
 #if GLASSES_FAST_PATH_A_IN_REGISTERS
   constexpr bool kRegA = true;
   const LaneShifter<decltype(d16)> shifter;
-  using V32 = typename LaneShifter<decltype(d16)>::V32;
 #else
   constexpr bool kRegA = false;
 #endif
   // kRegA: path A's values of the previous pixel, D / lanes vectors (zero before x = 0).
   constexpr int kVecA = kRegA ? static_cast<int>(kD / hn::MaxLanes(d16)) : 1;
   V prev_a[kVecA];
+  // Path values of B, C, E stored as soon as they are computed (else one chunk late).
+  constexpr bool kStoreNow = kRegA && kVecA > 2;
   for (int j = 0; j < kVecA; ++j) prev_a[j] = hn::Zero(d16);
 
   // stage: select
@@ -493,7 +502,8 @@ HWY_NOINLINE void ProcessRowT(D8 d8, const Params& p, const Shared& sh, Scratch&
     const int j0 = x0 % kSelectBatch;
     const std::uint16_t* const bm = batch_min + j0 * n16;
     HWY_ALIGN std::uint16_t kmin[8];
-    std::uint16_t dstar[8], s2[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    HWY_ALIGN std::uint16_t dstar[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    HWY_ALIGN std::uint16_t s2[8] = {0, 0, 0, 0, 0, 0, 0, 0};
     GLASSES_MCA_BEGIN("select8-reduce");
     MinOf8(d16, bm, kmin);
     GLASSES_MCA_END("select8-reduce");
@@ -521,6 +531,63 @@ HWY_NOINLINE void ProcessRowT(D8 d8, const Params& p, const Shared& sh, Scratch&
       MinOf4(d16, rival(0), rival(1), rival(2), rival(3), s2);
       if (count > 4) MinOf4(d16, rival(4), rival(5), rival(6), rival(7), s2 + 4);
     }
+#if GLASSES_FAST_GATHER
+    {
+      // stage: subpixel
+      // SubpixelValue() for the 8 pixels at once, in i32 lanes: S(d* -+ 1) by gathers (32-bit
+      // loads at any u16 element, the low half taken). Lanes >= count have d* = 0 and are not
+      // stored; d* - 1 is clamped to 0 (unused at d* = 0), d* + 2 <= D < sum_stride.
+      GLASSES_MCA_BEGIN("subpixel8");
+      const hn::CappedTag<std::int32_t, 8> di;
+      const hn::Rebind<std::uint16_t, decltype(di)> du;
+      const auto zero = hn::Zero(di);
+      const auto one = hn::Set(di, 1);
+      const auto low16 = hn::Set(di, 0xFFFF);
+      const auto ds = hn::PromoteTo(di, hn::Load(du, dstar));
+      const auto s0 = hn::ShiftRight<5>(hn::PromoteTo(di, hn::Load(du, kmin)));
+      const auto row = hn::Mul(hn::Iota(di, j0), hn::Set(di, static_cast<int>(sum_stride)));
+      const std::int32_t* const base = reinterpret_cast<const std::int32_t*>(sums0);
+      const auto sm =
+          hn::And(hn::GatherOffset(di, base,
+                                   hn::ShiftLeft<1>(hn::Add(row, hn::Max(hn::Sub(ds, one), zero)))),
+                  low16);
+      const auto sp = hn::And(
+          hn::GatherOffset(di, base, hn::ShiftLeft<1>(hn::Add(row, hn::Add(ds, one)))), low16);
+      const auto n = hn::Sub(sm, sp);
+      const auto q = parabola ? hn::ShiftLeft<1>(hn::Sub(hn::Add(sm, sp), hn::ShiftLeft<1>(s0)))
+                              : hn::ShiftLeft<1>(hn::Sub(hn::Max(sm, sp), s0));
+      const auto a16 = hn::ShiftLeft<4>(hn::Abs(n));
+      // -1 per t = 1 .. 4 with a16 >= (2t - 1) q, i.e. a16 > (2t - 1) q - 1.
+      auto at_least = [&](decltype(q) tq) HWY_ATTR GLASSES_LAMBDA_INLINE {
+        return hn::VecFromMask(di, hn::Gt(a16, hn::Sub(tq, one)));
+      };
+      const auto q2 = hn::ShiftLeft<1>(q);
+      const auto neg_mag = hn::Add(hn::Add(at_least(q), at_least(hn::Add(q2, q))),
+                                   hn::Add(at_least(hn::Add(hn::ShiftLeft<2>(q), q)),
+                                           at_least(hn::Sub(hn::ShiftLeft<3>(q), q))));
+      const auto f = hn::IfThenElse(hn::Lt(n, zero), neg_mag, hn::Neg(neg_mag));
+      const auto ds8 = hn::ShiftLeft<3>(ds);
+      const auto inside = hn::And(hn::Gt(ds, zero), hn::Lt(ds, hn::Set(di, D - 1)));
+      auto v = hn::IfThenElse(inside, hn::Add(ds8, f), ds8);
+      if (uniqueness > 0) {
+        const auto rival = hn::PromoteTo(di, hn::Load(du, s2));
+        v = hn::IfThenZeroElse(
+            hn::Gt(hn::Mul(s0, hn::Set(di, 100)), hn::Mul(rival, hn::Set(di, 100 - uniqueness))),
+            v);
+      }
+      if (count == 8) {
+        hn::StoreU(hn::DemoteTo(du, v), du, value + x0);
+        std::memcpy(winner + x0, dstar, sizeof(dstar));
+      } else {
+        HWY_ALIGN std::uint16_t vs[8];
+        hn::Store(hn::DemoteTo(du, v), du, vs);
+        std::memcpy(winner + x0, dstar, static_cast<std::size_t>(count) * sizeof(std::uint16_t));
+        std::memcpy(value + x0, vs, static_cast<std::size_t>(count) * sizeof(std::uint16_t));
+      }
+      GLASSES_MCA_END("subpixel8");
+      return;
+    }
+#endif
     for (int k = 0; k < count; ++k) {
       // stage: subpixel
       GLASSES_MCA_BEGIN("subpixel");
@@ -596,9 +663,10 @@ HWY_NOINLINE void ProcessRowT(D8 d8, const Params& p, const Shared& sh, Scratch&
       const V voff = hn::Set(d16, static_cast<std::uint16_t>(kRebase ? 0 : ma + mb + mc + me));
       V pend_a = hn::Zero(d16), pend_b = pend_a, pend_c = pend_a, pend_e = pend_a;
 #if GLASSES_FAST_PATH_A_IN_REGISTERS
-      // Rotated copies of prev_a's vectors carried from chunk to chunk (see LaneShifter).
-      V32 up_carry = shifter.ones;
-      V32 down_here = hn::TableLookupLanes(hn::BitCast(shifter.d32, prev_a[0]), shifter.down);
+      V a_lo = shifter.ones;  // the previous chunk's old prev_a vector (d-1 of lane 0)
+      // B, C, E: the previous chunk's old values and this chunk's.
+      V b_lo = shifter.ones, c_lo = shifter.ones, e_lo = shifter.ones;
+      V b_cur = hn::Load(d16, rb), c_cur = hn::Load(d16, rc), e_cur = hn::Load(d16, re);
 #endif
       auto chunk = [&](int d0, V c) HWY_ATTR GLASSES_LAMBDA_INLINE {
         // stage: path-A
@@ -606,31 +674,44 @@ HWY_NOINLINE void ProcessRowT(D8 d8, const Params& p, const Shared& sh, Scratch&
         if constexpr (kRegA) {
 #if GLASSES_FAST_PATH_A_IN_REGISTERS
           const int j = d0 / n16;
-          const auto& sh32 = shifter;
-          const V32 old = hn::BitCast(sh32.d32, prev_a[j]);
-          const V32 up_here = hn::TableLookupLanes(old, sh32.up);
-          const V32 down_next =
-              j + 1 < kVecA ? hn::TableLookupLanes(hn::BitCast(sh32.d32, prev_a[j + 1]), sh32.down)
-                            : sh32.ones;
-          const V lm = hn::BitCast(
-              d16, hn::Or(hn::ShiftLeft<16>(old),
-                          hn::ShiftRight<16>(hn::IfThenElse(sh32.first, up_carry, up_here))));
-          const V lp = hn::BitCast(
-              d16, hn::Or(hn::ShiftRight<16>(old),
-                          hn::ShiftLeft<16>(hn::IfThenElse(sh32.last, down_next, down_here))));
-          up_carry = up_here;
-          down_here = down_next;
-          la = PathStepRegs(lm, prev_a[j], lp, c, p1v, pa2);
+          // prev_a[j - 1] already holds this pixel's values: its old ones are in a_lo.
+          const V old = prev_a[j];
+          const V lm = shifter.Pick(a_lo, shifter.up, old);
+          const V lp = shifter.Pick(
+              old, shifter.down, j + 1 < kVecA ? prev_a[j + 1 < kVecA ? j + 1 : j] : shifter.ones);
+          a_lo = old;
+          la = PathStepRegs(lm, old, lp, c, p1v, pa2);
 #endif
         } else {
           la = PathStep(d16, ra + d0, c, p1v, pa2);
         }
+#if GLASSES_FAST_PATH_A_IN_REGISTERS
+        // B, C, E: aligned loads of whole vectors, the d-1 / d+1 neighbours by permutes (the
+        // loads one element off would cross a cache line each, two load slots every time).
+        const int jj = d0 / n16;
+        auto step = [&](const std::uint16_t* r, V& lo, V& cur,
+                        V m_p2) HWY_ATTR GLASSES_LAMBDA_INLINE {
+          const V next = jj + 1 < kVecA ? hn::Load(d16, r + d0 + n16) : shifter.ones;
+          const V l = PathStepRegs(shifter.Pick(lo, shifter.up, cur), cur,
+                                   shifter.Pick(cur, shifter.down, next), c, p1v, m_p2);
+          lo = cur;
+          cur = next;
+          return l;
+        };
+        // stage: path-B
+        V lb = step(rb, b_lo, b_cur, pb2);
+        // stage: path-C
+        V lc = step(rc, c_lo, c_cur, pc2);
+        // stage: path-E
+        V le = step(re, e_lo, e_cur, pe2);
+#else
         // stage: path-B
         V lb = PathStep(d16, rb + d0, c, p1v, pb2);
         // stage: path-C
         V lc = PathStep(d16, rc + d0, c, p1v, pc2);
         // stage: path-E
         V le = PathStep(d16, re + d0, c, p1v, pe2);
+#endif
         // stage: path-store+min
         if constexpr (kRebase) {
           la = hn::Sub(la, hn::Set(d16, static_cast<std::uint16_t>(ma)));
@@ -638,21 +719,31 @@ HWY_NOINLINE void ProcessRowT(D8 d8, const Params& p, const Shared& sh, Scratch&
           lc = hn::Sub(lc, hn::Set(d16, static_cast<std::uint16_t>(mc)));
           le = hn::Sub(le, hn::Set(d16, static_cast<std::uint16_t>(me)));
         }
-        // The previous chunk is stored only now: its last element was this chunk's d-1 neighbour.
-        if (d0 > 0) {
-          if constexpr (!kRegA) hn::StoreU(pend_a, d16, wa + d0 - n16);
-          hn::StoreU(pend_b, d16, wb + d0 - n16);
-          hn::StoreU(pend_c, d16, wc + d0 - n16);
-          hn::StoreU(pend_e, d16, we + d0 - n16);
-        }
-        if constexpr (kRegA) {
+        if constexpr (kStoreNow) {
+          // This chunk's old values are in registers and no longer read: stored now, there are
+          // fewer live vectors (D128 on AVX-512 spilled; at D64 the late store measured faster).
           prev_a[d0 / n16] = la;
+          hn::Store(lb, d16, wb + d0);
+          hn::Store(lc, d16, wc + d0);
+          hn::Store(le, d16, we + d0);
         } else {
-          pend_a = la;
+          // The previous chunk is stored only now: its last element was this chunk's d-1
+          // neighbour.
+          if (d0 > 0) {
+            if constexpr (!kRegA) hn::StoreU(pend_a, d16, wa + d0 - n16);
+            hn::StoreU(pend_b, d16, wb + d0 - n16);
+            hn::StoreU(pend_c, d16, wc + d0 - n16);
+            hn::StoreU(pend_e, d16, we + d0 - n16);
+          }
+          if constexpr (kRegA) {
+            prev_a[d0 / n16] = la;
+          } else {
+            pend_a = la;
+          }
+          pend_b = lb;
+          pend_c = lc;
+          pend_e = le;
         }
-        pend_b = lb;
-        pend_c = lc;
-        pend_e = le;
         acc_a = hn::Min(acc_a, la);
         acc_b = hn::Min(acc_b, lb);
         acc_c = hn::Min(acc_c, lc);
@@ -678,8 +769,8 @@ HWY_NOINLINE void ProcessRowT(D8 d8, const Params& p, const Shared& sh, Scratch&
         const V key = hn::Add(sum32, hn::LoadU(d16, iota_q + d0));
         hn::StoreU(hn::Min(key, hn::LoadU(d16, lr_best + d0)), d16, lr_best + d0);
       };
-#pragma GCC unroll 16
-      for (int d0 = 0; d0 < D; d0 += n8) {
+      // One vector of costs (n8 disparities from d0) and the path steps over them.
+      auto costs_at = [&](int d0) HWY_ATTR GLASSES_LAMBDA_INLINE {
         // stage: cost
         // Costs: Hamming distance of the census codes, byte plane by byte plane.
         V8 cost = hn::Zero(d8);
@@ -698,6 +789,9 @@ HWY_NOINLINE void ProcessRowT(D8 d8, const Params& p, const Shared& sh, Scratch&
               hn::RebindMask(d8, hn::Gt(dv, hn::Set(di8, static_cast<std::int8_t>(x))));
           cost = hn::IfThenElse(outside, bits8, cost);
         }
+        return cost;
+      };
+      auto paths_at = [&](int d0, V8 cost) HWY_ATTR GLASSES_LAMBDA_INLINE {
 #if HWY_TARGET != HWY_SCALAR
         if constexpr (kSplit) {
           const hn::Half<D8> d8h;
@@ -708,12 +802,37 @@ HWY_NOINLINE void ProcessRowT(D8 d8, const Params& p, const Shared& sh, Scratch&
         {
           chunk(d0, hn::PromoteTo(d16, cost));
         }
+      };
+      // stage: pixel-fixed
+      // Unrolled at compile time (a fold over the steps), so that d0 is a constant in every
+      // step and path A's prev_a[] stays in registers; a run-time loop (even one GCC unrolls
+      // later) leaves the array on the stack, indexed (D128 on AVX-512 did so: 4 vectors).
+      // Up to 4 steps, all costs first: the left code's kPlanes broadcasts are dead before the
+      // path steps (GCC keeps the source order; D128 on AVX-512 and AVX2's 16 registers
+      // spilled). With 8 steps (NEON D128) the costs would hold 8 vectors: interleaved there.
+      constexpr int kSteps = kD / n8;
+      if constexpr (HWY_TARGET != HWY_SCALAR && kSteps <= 4) {
+        [&]<int... kI>(std::integer_sequence<int, kI...>) HWY_ATTR GLASSES_LAMBDA_INLINE {
+          V8 costs[kSteps];
+          ((costs[kI] = costs_at(kI * n8)), ...);
+          (paths_at(kI * n8, costs[kI]), ...);
+        }
+        (std::make_integer_sequence<int, kSteps>());
+      } else if constexpr (HWY_TARGET != HWY_SCALAR && kSteps <= 8) {
+        [&]<int... kI>(std::integer_sequence<int, kI...>) HWY_ATTR GLASSES_LAMBDA_INLINE {
+          (paths_at(kI * n8, costs_at(kI * n8)), ...);
+        }
+        (std::make_integer_sequence<int, kSteps>());
+      } else {
+        for (int d0 = 0; d0 < D; d0 += n8) paths_at(d0, costs_at(d0));
       }
       // stage: path-store+min
-      if constexpr (!kRegA) hn::StoreU(pend_a, d16, wa + D - n16);
-      hn::StoreU(pend_b, d16, wb + D - n16);
-      hn::StoreU(pend_c, d16, wc + D - n16);
-      hn::StoreU(pend_e, d16, we + D - n16);
+      if constexpr (!kStoreNow) {
+        if constexpr (!kRegA) hn::StoreU(pend_a, d16, wa + D - n16);
+        hn::StoreU(pend_b, d16, wb + D - n16);
+        hn::StoreU(pend_c, d16, wc + D - n16);
+        hn::StoreU(pend_e, d16, we + D - n16);
+      }
       if constexpr (!kRebase) GLASSES_MCA_END("d-sweep");
     };
     GLASSES_MCA_END("pixel-head");
@@ -776,14 +895,43 @@ HWY_NOINLINE void ProcessRowT(D8 d8, const Params& p, const Shared& sh, Scratch&
     GLASSES_MCA_END("lr-merge");
   }
   // Branch-free: for x - d* < 0 the index W-1-xr lies in the padding (< W + D), and is rejected.
-  for (int x = 0; x < W; ++x) {
+  int x_lr = 0;
+#if GLASSES_FAST_GATHER
+  {
+    // 8 pixels at once: dR(xr) by a gather (32-bit loads at u16 elements W-1-xr <= W+D-2, the
+    // low half taken).
+    const hn::CappedTag<std::int32_t, 8> di;
+    const hn::Rebind<std::uint16_t, decltype(di)> du;
+    const std::int32_t* const base = reinterpret_cast<const std::int32_t*>(lr_arg0);
+    const auto low16 = hn::Set(di, 0xFFFF);
+    const auto last = hn::Set(di, W - 1);
+    const auto below = hn::Set(di, -1);
+    const auto limit = hn::Set(di, tolerance + 1);
+    for (; x_lr + 8 <= W; x_lr += 8) {
+      GLASSES_MCA_BEGIN("lr-check8");
+      const auto ds = hn::PromoteTo(di, hn::LoadU(du, winner + x_lr));
+      const auto xr = hn::Sub(hn::Iota(di, x_lr), ds);
+      const auto dr =
+          hn::And(hn::GatherOffset(di, base, hn::ShiftLeft<1>(hn::Sub(last, xr))), low16);
+      const auto ok = hn::And(hn::Gt(xr, below), hn::Lt(hn::Abs(hn::Sub(dr, ds)), limit));
+      const auto v = hn::IfThenElseZero(ok, hn::PromoteTo(di, hn::LoadU(du, value + x_lr)));
+      hn::StoreU(hn::DemoteTo(du, v), du, out + x_lr);
+      GLASSES_MCA_END("lr-check8");
+    }
+  }
+#endif
+  for (int x = x_lr; x < W; ++x) {
+#if !GLASSES_FAST_GATHER  // (there, only the last W % 8 pixels)
     GLASSES_MCA_BEGIN("lr-check");
+#endif
     const int ds = winner[x];
     const int xr = x - ds;
     const int dr = lr_arg0[W - 1 - xr];
     const int diff = dr > ds ? dr - ds : ds - dr;
     out[x] = (xr >= 0 && diff <= tolerance) ? value[x] : std::uint16_t{0};
+#if !GLASSES_FAST_GATHER
     GLASSES_MCA_END("lr-check");
+#endif
   }
 }
 
@@ -944,6 +1092,10 @@ const char* TargetName() {
 HWY_AFTER_NAMESPACE();
 
 #if HWY_ONCE
+#if HWY_ARCH_ARM_V7 && (HWY_TARGETS & HWY_NEON)
+#include <sys/auxv.h>
+#endif
+
 namespace glasses::stereo::fast {
 
 HWY_EXPORT(ProcessRow);
@@ -951,26 +1103,56 @@ HWY_EXPORT(MedianRows);
 HWY_EXPORT(ClearPaths);
 HWY_EXPORT(TargetName);
 
+// stage: dispatch
+// armv7 (armhf, built with -mfpu=neon): Debian's libhwy 1.0.3 never reports NEON there. Its
+// detection tests HWCAP_NEON, which only <asm/hwcap.h> defines and its targets.cc does not include
+// (later Highway includes it, "see #1199"), so hwy::SupportedTargets() is its two portable targets
+// (SCALAR | EMU128) on every armv7 CPU. The engine then takes its compiled NEON kernels itself when
+// the kernel reports NEON (AT_HWCAP & HWCAP_ARM_NEON), as the Cortex-A9 does. They need no VFPv4
+// although Highway compiles them with +neon-vfpv4: integer lanes only (tests/deploy/test_arm.sh
+// fails if the armhf program's NEON code holds a VFPv4 or half-precision instruction). A target a
+// test forces (hwy::SetSupportedTargetsForTest: one target) is taken as it is. Decided on every
+// call, so that such a change counts at once: one hwy::SupportedTargets() (an auxv scan) per row.
+#if HWY_ARCH_ARM_V7 && (HWY_TARGETS & HWY_NEON)
+namespace {
+bool NeonThatHighwayMissed() {
+  static const bool cpu_has_neon = (getauxval(AT_HWCAP) & HWCAP_ARM_NEON) != 0;
+  const std::int64_t targets = hwy::SupportedTargets();
+  const std::int64_t portable = HWY_SCALAR | HWY_EMU128;
+  return cpu_has_neon && (targets & HWY_NEON) == 0 && (targets & portable) == portable;
+}
+}  // namespace
+#define GLASSES_DISPATCH(FUNC) \
+  (NeonThatHighwayMissed() ? &N_NEON::FUNC : &HWY_DYNAMIC_DISPATCH(FUNC))
+#else
+#define GLASSES_DISPATCH(FUNC) (&HWY_DYNAMIC_DISPATCH(FUNC))
+#endif
+
 void process_row(const Params& p, const Shared& sh, Scratch& s, int y) {
-  HWY_DYNAMIC_DISPATCH(ProcessRow)(p, sh, s, y);
+  (*GLASSES_DISPATCH(ProcessRow))(p, sh, s, y);
 }
 
 void median_rows(const Params& p, const std::uint16_t* src, std::size_t src_stride,
                  std::uint16_t* dst, std::size_t dst_stride, int y0, int y1) {
-  HWY_DYNAMIC_DISPATCH(MedianRows)(p, src, src_stride, dst, dst_stride, y0, y1);
+  (*GLASSES_DISPATCH(MedianRows))(p, src, src_stride, dst, dst_stride, y0, y1);
 }
 
 void clear_paths(const Params& p, const Shared& sh, std::size_t s0, std::size_t s1) {
-  HWY_DYNAMIC_DISPATCH(ClearPaths)(p, sh, s0, s1);
+  (*GLASSES_DISPATCH(ClearPaths))(p, sh, s0, s1);
 }
 
 const char* active_target_name() {
-  return HWY_DYNAMIC_DISPATCH(TargetName)();
+  return (*GLASSES_DISPATCH(TargetName))();
 }
 
 std::vector<std::int64_t> compiled_targets() {
-  return hwy::SupportedAndGeneratedTargets();
+  std::vector<std::int64_t> targets = hwy::SupportedAndGeneratedTargets();
+#if HWY_ARCH_ARM_V7 && (HWY_TARGETS & HWY_NEON)
+  if (NeonThatHighwayMissed()) targets.insert(targets.begin(), HWY_NEON);
+#endif
+  return targets;
 }
+#undef GLASSES_DISPATCH
 
 }  // namespace glasses::stereo::fast
 #endif  // HWY_ONCE
