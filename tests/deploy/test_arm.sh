@@ -105,6 +105,16 @@ echo "test_arm.sh: running the $arch tests under $(grep -m1 '^CMAKE_CROSSCOMPILI
 # need a binfmt_misc entry for qemu): tests/feedback/haptic_emulator_process.hpp reads this.
 GLASSES_TEST_EMULATOR="$(grep -m1 '^CMAKE_CROSSCOMPILING_EMULATOR' "$cross/CMakeCache.txt" | cut -d= -f2 | tr ';' ' ')"
 export GLASSES_TEST_EMULATOR
+# armhf: Debian's 32-bit libespeak-ng lists its voices with readdir() without large-file support,
+# and under qemu-user the host's ext4 gives 64-bit directory offsets, so readdir() fails with
+# EOVERFLOW and espeak-ng finds no voice (a 32-bit kernel on the board gives 32-bit offsets to a
+# 32-bit program; tmpfs gives small ones to both): the tests read a copy of the data on tmpfs.
+if [ "$arch" = armhf ] && [ -d "/usr/lib/$triplet/espeak-ng-data" ]; then
+  espeak_copy="$(mktemp -d /dev/shm/glasses-espeak.XXXXXX)"
+  trap 'rm -rf "$espeak_copy"' EXIT
+  cp -r "/usr/lib/$triplet/espeak-ng-data" "$espeak_copy/"
+  export ESPEAK_DATA_PATH="$espeak_copy"
+fi
 ctest --test-dir "$cross" --output-on-failure -j "$jobs" --timeout "${QEMU_TEST_TIMEOUT:-600}" -E "$host_only" \
   >"$cross.ctest.log" 2>&1 && ok=1 || ok=0
 grep -E "tests passed|tests failed|Total Test time" "$cross.ctest.log" || true
