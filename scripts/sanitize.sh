@@ -128,16 +128,16 @@ run_planted() {
   cat "$dir/planted.log"
 }
 
-# ctest in DIR with the extra arguments; counts the tests it ran.
+# ctest in DIR for the tests matching REGEX ("" = all) with the extra arguments; counts them.
 run_ctest() {
-  local dir="$1" name="$2"
-  shift 2
+  local dir="$1" name="$2" regex="$3"
+  shift 3
   local began out
   began=$(date +%s)
   out="$dir/ctest.log"
   rm -f "$dir/planted.log"
   # Verbose: the output of passing tests too, for check_logs.
-  (cd "$dir" && ctest -V -j "$jobs" --timeout 900 ${tests:+-R "$tests"} "$@") >"$out" 2>&1 ||
+  (cd "$dir" && ctest -V -j "$jobs" --timeout 900 ${regex:+-R "$regex"} "$@") >"$out" 2>&1 ||
     status=1
   grep -E '^[0-9]+% tests passed|^The following tests FAILED|^[[:space:]]+[0-9]+ - ' "$out" || true
   echo "sanitize.sh: $name: ctest took $(( $(date +%s) - began )) s (load $(cut -d' ' -f1-3 /proc/loadavg); log: $out)"
@@ -166,7 +166,7 @@ run_asan() {
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$supp/ubsan.supp"
   local skip='^(fuzz\.libfuzzer_short|haptic_firmware_build|haptic_firmware_sam3x_build|bridge\.BridgeFirmware\.BuildsFromSources|GlassesBoard\..*|LinkProtocol\.GeneratedFilesUpToDate|Deploy\.Package.*|Deploy\.UnitVerify.*|Deploy\.Cross.*)$'
   echo "sanitize.sh: ASan+UBSan: ctest in $asan_build${tests:+ -R \"$tests\"} (skipped: $skip)"
-  run_ctest "$asan_build" "ASan+UBSan" -E "$skip"
+  run_ctest "$asan_build" "ASan+UBSan" "$tests" -E "$skip"
   case "$planted" in
     heap-overflow|use-after-free|leak|signed-overflow) run_planted "$asan_build" "$flags -O1" ;;
   esac
@@ -190,10 +190,7 @@ run_tsan() {
   # not narrow this stage (ctest takes one -R).
   local pattern='^(FrameQueue|feedback\.AsyncAudioOutput|feedback\.AudioFault|feedback\.SerialFault|LinkFrameRing|LinkBackoff|LinkUsbDevice|LinkDriverTest|EmulatedGlassesTest)'
   echo "sanitize.sh: TSan: ctest -R '$pattern' in $tsan_build"
-  local saved_tests="$tests"
-  tests="$pattern"
-  run_ctest "$tsan_build" "TSan"
-  tests="$saved_tests"
+  run_ctest "$tsan_build" "TSan" "$pattern"
   [ "$planted" = data-race ] && run_planted "$tsan_build" "$flags -O1"
   check_logs "$tsan_build" "TSan"
   unset TSAN_OPTIONS

@@ -99,12 +99,13 @@ fi
 # runs (they build the x86 clang fuzz build, minutes) and the board RTL's testbenches (iverilog).
 # They are in the list compared above; the development build's `make test` runs them.
 host_only='^(fuzz\.libfuzzer_short|GlassesBoard\.)'
-echo "test_arm.sh: running the $arch tests under $(grep -m1 '^CMAKE_CROSSCOMPILING_EMULATOR' "$cross/CMakeCache.txt" | cut -d= -f2 | tr ';' ' ')" \
+# The emulator command of the cross build (CMAKE_CROSSCOMPILING_EMULATOR, a CMake list).
+IFS=';' read -r -a emulator <<<"$(grep -m1 '^CMAKE_CROSSCOMPILING_EMULATOR' "$cross/CMakeCache.txt" | cut -d= -f2)"
+echo "test_arm.sh: running the $arch tests under ${emulator[*]}" \
   "except $(grep -cE "$host_only" <<<"$arm_names") host-only checks ($host_only)"
 # Tests that start a target program themselves run it through the emulator too (the kernel would
-# need a binfmt_misc entry for qemu): tests/feedback/haptic_emulator_process.hpp reads this.
-GLASSES_TEST_EMULATOR="$(grep -m1 '^CMAKE_CROSSCOMPILING_EMULATOR' "$cross/CMakeCache.txt" | cut -d= -f2 | tr ';' ' ')"
-export GLASSES_TEST_EMULATOR
+# need a binfmt_misc entry for qemu): tests/common/test_emulator.hpp reads this.
+export GLASSES_TEST_EMULATOR="${emulator[*]}"
 # armhf: Debian's 32-bit libespeak-ng lists its voices with readdir() without large-file support,
 # and under qemu-user the host's ext4 gives 64-bit directory offsets, so readdir() fails with
 # EOVERFLOW and espeak-ng finds no voice (a 32-bit kernel on the board gives 32-bit offsets to a
@@ -119,7 +120,6 @@ ctest --test-dir "$cross" --output-on-failure -j "$jobs" --timeout "${QEMU_TEST_
   >"$cross.ctest.log" 2>&1 && ok=1 || ok=0
 grep -E "tests passed|tests failed|Total Test time" "$cross.ctest.log" || true
 # The Highway targets that ran the fast engine against the model's golden words.
-IFS=';' read -r -a emulator <<<"$(grep -m1 '^CMAKE_CROSSCOMPILING_EMULATOR' "$cross/CMakeCache.txt" | cut -d= -f2)"
 timeout 300 "${emulator[@]}" "$cross/bin/test_fast_golden" 2>&1 |
   grep -E "targets on this CPU|engine runs| words differ" | sed "s/^/test_arm.sh: $arch: /" || true
 if [ "$arch" = armhf ]; then
