@@ -332,7 +332,8 @@ StereoCalibration read_calibration(const std::string& path) {
     if (const std::string problem = yaml_layout_problem(text); !problem.empty()) {
       throw Error(fmt::format("cannot parse calibration file {}: {}", path, problem));
     }
-    if (!fs.open(path, cv::FileStorage::READ) || !fs.isOpened()) {
+    // OpenCV parses the text just checked (read once: the file may change in between).
+    if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY) || !fs.isOpened()) {
       throw Error(fmt::format("cannot open calibration file {}", path));
     }
   } catch (const Error&) {
