@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <utility>
 
 #include "builtin_key.hpp"
 
@@ -204,7 +205,10 @@ TrustedKeys load_trusted_keys(const std::string& keys_dir, bool with_builtin) {
 
 Image sign_image(ImageHeader header, std::vector<std::uint8_t> payload, const SigningKey& key) {
   init_sodium();
-  if (payload.size() > 0xFFFFFFFFULL) throw FlashError("payload larger than 4 GiB");
+  // std::in_range, not a comparison with 0xFFFFFFFF: on 32-bit targets (armhf) size_t cannot
+  // exceed it, and gcc's -Wtype-limits rejects the always-false comparison.
+  if (!std::in_range<std::uint32_t>(payload.size()))
+    throw FlashError("payload larger than 4 GiB");
   header.payload_length = static_cast<std::uint32_t>(payload.size());
   header.sha256 = sha256(payload);
   header.key_id = key_id(key.public_key);
