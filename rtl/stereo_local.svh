@@ -12,20 +12,29 @@ localparam int LW = stereo_pkg::LW;
 localparam int SW = stereo_pkg::SW;
 localparam int WW = stereo_pkg::WW;
 localparam logic [PW-1:0] POS_NONE = '0;  // v = 0
-// Configuration fields: offset of the least significant bit.
-localparam int C_PARABOLA = 0;
-localparam int C_MEDIAN = 1;
-localparam int C_LR_EN = 2;
-localparam int C_LR_TOL = 3;   // 3 bits
-localparam int C_UNIQ = 6;     // 7 bits
-localparam int C_EDGE = 13;    // 8 bits
-localparam int C_P2 = 21;      // 8 bits
-localparam int C_P1 = 29;      // 7 bits
-localparam int C_HEIGHT = 36;  // YW-1 bits
-localparam int C_WIDTH = 36 + YW - 1;  // XW bits
-localparam int C_RECT_EN = C_WIDTH + XW;
-localparam int C_RECT_S = C_RECT_EN + 1;  // 3 bits: grid shift
-localparam int C_RECT_K = C_RECT_S + 3;   // 6 bits: rectify lag in rows
+// Widths of the run-time register fields.
+localparam int P1W = stereo_pkg::P1W;
+localparam int P2W = stereo_pkg::P2W;
+localparam int EDGEW = stereo_pkg::EDGEW;
+localparam int UNIQW = stereo_pkg::UNIQW;
+localparam int LR_TOLW = stereo_pkg::LR_TOLW;
+localparam int RECT_SW = stereo_pkg::RECT_SW;
+localparam int RECT_KW = stereo_pkg::RECT_KW;
+// Configuration fields: offset of the least significant bit (stereo_pkg: the widths, the register
+// map and the reset values).
+localparam int C_PARABOLA = stereo_pkg::C_PARABOLA;
+localparam int C_MEDIAN = stereo_pkg::C_MEDIAN;
+localparam int C_LR_EN = stereo_pkg::C_LR_EN;
+localparam int C_LR_TOL = stereo_pkg::C_LR_TOL;   // 3 bits
+localparam int C_UNIQ = stereo_pkg::C_UNIQ;       // 7 bits
+localparam int C_EDGE = stereo_pkg::C_EDGE;       // 8 bits
+localparam int C_P2 = stereo_pkg::C_P2;           // 8 bits
+localparam int C_P1 = stereo_pkg::C_P1;           // 7 bits
+localparam int C_HEIGHT = stereo_pkg::C_HEIGHT;   // YW-1 bits
+localparam int C_WIDTH = stereo_pkg::C_WIDTH;     // XW bits
+localparam int C_RECT_EN = stereo_pkg::C_RECT_EN;
+localparam int C_RECT_S = stereo_pkg::C_RECT_S;   // 3 bits: grid shift
+localparam int C_RECT_K = stereo_pkg::C_RECT_K;   // 6 bits: rectify lag in rows
 /* verilator lint_on UNUSEDPARAM */
 
 // Position of the pixel `rows` rows and `cols` columns (cols < width) before p in raster order.

@@ -57,18 +57,25 @@ module stereo_top
   logic [15:0] frames_q;
   logic        run_q;
 
-  // Reset values: rectify lag 2, grid 16, rectify off, width, height, P1, P2, E, U, T, T enabled,
-  // median on, equiangular fit.
-  localparam logic [CFGW-1:0] CFG_RESET = {6'd2, 3'd4, 1'b0, XW'(MAX_W), (YW-1)'(MAX_H), 7'd10, 8'd120,
-                                                   8'd8, 7'd5, 3'd1, 1'b1, 1'b1, 1'b0};
+  // Reset values: the specification's defaults (stereo_pkg::DEF_*: P1 12, P2 120, E 8, U 0, T 3,
+  // median on, equiangular fit; rectify off with grid 16 and lag 2), WIDTH = MAX_W, HEIGHT = MAX_H.
+  localparam logic [CFGW-1:0] CFG_RESET = {
+    RECT_KW'(stereo_pkg::DEF_RECT_K), RECT_SW'(stereo_pkg::DEF_RECT_S), stereo_pkg::DEF_RECT_EN,
+    XW'(MAX_W), (YW-1)'(MAX_H), P1W'(stereo_pkg::DEF_P1), P2W'(stereo_pkg::DEF_P2),
+    EDGEW'(stereo_pkg::DEF_EDGE), UNIQW'(stereo_pkg::DEF_UNIQ), LR_TOLW'(stereo_pkg::DEF_LR_TOL),
+    stereo_pkg::DEF_LR_EN, stereo_pkg::DEF_MEDIAN, stereo_pkg::DEF_PARABOLA};
 
   logic set_eol_err, set_trunc, set_drop, frame_done;
+  logic start;  // (step sequencer) this clock takes step 0 of a new frame
 
   // Rectify table writes: node selection {camera, row j, column n}, x latched, write with y.
-  logic [24:0] node_sel_q;
+  localparam int NSW = stereo_pkg::NODE_CAM_BIT + 1;
+  localparam int NCW = stereo_pkg::NODE_COLW;
+  localparam int NRW = stereo_pkg::NODE_ROWW;
+  logic [NSW-1:0] node_sel_q;
   logic [31:0] node_x_q;
   logic        tw;
-  assign tw = reg_we_i && reg_addr_i == 4'hF;
+  assign tw = reg_we_i && reg_addr_i == stereo_pkg::REG_NODE_Y;
 
   always_ff @(posedge clk_i or negedge rst_ni) begin
     if (!rst_ni) begin
@@ -80,60 +87,96 @@ module stereo_top
     end else begin
       if (reg_we_i) begin
         unique case (reg_addr_i)
-          4'h1: regs_q[C_WIDTH +: XW]     <= reg_wdata_i[XW-1:0];
-          4'h2: regs_q[C_HEIGHT +: (YW-1)]    <= reg_wdata_i[YW-2:0];
-          4'h3: regs_q[C_P1 +: 7]        <= reg_wdata_i[6:0];
-          4'h4: regs_q[C_P2 +: 8]        <= reg_wdata_i[7:0];
-          4'h5: regs_q[C_EDGE +: 8]  <= reg_wdata_i[7:0];
-          4'h6: regs_q[C_UNIQ +: 7]      <= reg_wdata_i[6:0];
-          4'h7: begin
-            regs_q[C_LR_TOL +: 3] <= reg_wdata_i[2:0];
-            regs_q[C_LR_EN]  <= reg_wdata_i[8];
+          stereo_pkg::REG_WIDTH:  regs_q[C_WIDTH +: XW]      <= reg_wdata_i[XW-1:0];
+          stereo_pkg::REG_HEIGHT: regs_q[C_HEIGHT +: (YW-1)] <= reg_wdata_i[YW-2:0];
+          stereo_pkg::REG_P1:     regs_q[C_P1 +: P1W]        <= reg_wdata_i[P1W-1:0];
+          stereo_pkg::REG_P2:     regs_q[C_P2 +: P2W]        <= reg_wdata_i[P2W-1:0];
+          stereo_pkg::REG_EDGE:   regs_q[C_EDGE +: EDGEW]    <= reg_wdata_i[EDGEW-1:0];
+          stereo_pkg::REG_UNIQ:   regs_q[C_UNIQ +: UNIQW]    <= reg_wdata_i[UNIQW-1:0];
+          stereo_pkg::REG_LR: begin
+            regs_q[C_LR_TOL +: LR_TOLW] <= reg_wdata_i[LR_TOLW-1:0];
+            regs_q[C_LR_EN]             <= reg_wdata_i[stereo_pkg::LR_EN_BIT];
           end
-          4'h8: begin
-            regs_q[C_MEDIAN] <= reg_wdata_i[0];
-            regs_q[C_PARABOLA]  <= reg_wdata_i[1];
+          stereo_pkg::REG_CTRL: begin
+            regs_q[C_MEDIAN]   <= reg_wdata_i[stereo_pkg::CTRL_MEDIAN_BIT];
+            regs_q[C_PARABOLA] <= reg_wdata_i[stereo_pkg::CTRL_PARABOLA_BIT];
           end
-          4'hC: begin
-            regs_q[C_RECT_S +: 3] <= reg_wdata_i[2:0];
-            regs_q[C_RECT_K +: 6] <= reg_wdata_i[13:8];
-            regs_q[C_RECT_EN]     <= reg_wdata_i[16];
+          stereo_pkg::REG_RECT: begin
+            regs_q[C_RECT_S +: RECT_SW] <= reg_wdata_i[RECT_SW-1:0];
+            regs_q[C_RECT_K +: RECT_KW] <= reg_wdata_i[stereo_pkg::RECT_K_LSB +: RECT_KW];
+            regs_q[C_RECT_EN]           <= reg_wdata_i[stereo_pkg::RECT_EN_BIT];
           end
-          4'hD: node_sel_q <= reg_wdata_i[24:0];
-          4'hE: node_x_q   <= reg_wdata_i;
-          4'hF: node_sel_q[11:0] <= node_sel_q[11:0] + 12'd1;   // next node column
+          stereo_pkg::REG_NODE_SEL: node_sel_q <= reg_wdata_i[NSW-1:0];
+          stereo_pkg::REG_NODE_X:   node_x_q   <= reg_wdata_i;
+          stereo_pkg::REG_NODE_Y:   node_sel_q[NCW-1:0] <= node_sel_q[NCW-1:0] + NCW'(1);  // next column
           default: ;
         endcase
       end
-      if (reg_we_i && reg_addr_i == 4'h9) sticky_q <= '0;
+      if (reg_we_i && reg_addr_i == stereo_pkg::REG_STATUS) sticky_q <= '0;
       else sticky_q <= sticky_q | {set_drop, set_trunc, set_eol_err};
       if (frame_done) frames_q <= frames_q + 16'd1;
     end
   end
 
-  logic [XW+7:0] lat_reg;
-  logic [6:0]    lat_rows;
-  assign lat_rows = 7'(RY + 1) + (regs_q[C_RECT_EN] ? {1'b0, regs_q[C_RECT_K +: 6]} : 7'd0);
-  assign lat_reg = (XW+8)'(lat_rows) * (XW+8)'(regs_q[C_WIDTH +: XW]) + (XW+8)'(LAT_C);
+  // LATENCY: LAT = lat_rows * W + LAT_C of the frame that started last (cfg_q), without a
+  // multiplier: in the 8 clocks after the clock of a start step, lat_q = 2 * lat_q + (bit ? W : 0)
+  // over the 7 bits of lat_rows (MSB first), then + LAT_C. The register reads 0 in those 8 clocks
+  // (LAT is never 0) and the frame's LAT from then on until the next start step; after reset, the
+  // reset configuration's LAT (rtl/README.md, register 0xA).
+  localparam int LRW = RECT_KW + 1;  // lat_rows = RY + 1 + K < 2^LRW
+  localparam int LTW = XW + LRW + 1;
+  localparam int LAT_RESET = (RY + 1) * MAX_W + LAT_C;  // elaboration-time constant
+  logic [LTW-1:0] lat_q;
+  logic [3:0]     lat_cnt_q;  // clocks of the computation still to go (8 .. 1), 0 = done
+  logic [LRW-1:0] lat_rows;
+  logic           lat_bit;
+  assign lat_rows = LRW'(RY + 1) + (cfg_q[C_RECT_EN] ? LRW'(cfg_q[C_RECT_K +: RECT_KW]) : LRW'(0));
+  assign lat_bit  = lat_rows[3'(lat_cnt_q - 4'd2)];
+
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      lat_q     <= LTW'(LAT_RESET);
+      lat_cnt_q <= '0;
+    end else if (start) begin
+      lat_q     <= '0;
+      lat_cnt_q <= 4'(LRW + 1);
+    end else if (lat_cnt_q > 4'd1) begin
+      lat_q     <= {lat_q[LTW-2:0], 1'b0} + (lat_bit ? LTW'(cfg_q[C_WIDTH +: XW]) : LTW'(0));
+      lat_cnt_q <= lat_cnt_q - 4'd1;
+    end else if (lat_cnt_q == 4'd1) begin
+      lat_q     <= lat_q + LTW'(LAT_C);
+      lat_cnt_q <= '0;
+    end
+  end
 
   always_comb begin
     reg_rdata_o = '0;
     unique case (reg_addr_i)
-      4'h0: reg_rdata_o = {8'h5e, 4'(CHIN), 4'(CWIN), 8'(D), 8'h02};
-      4'h1: reg_rdata_o = 32'(regs_q[C_WIDTH +: XW]);
-      4'h2: reg_rdata_o = 32'(regs_q[C_HEIGHT +: (YW-1)]);
-      4'h3: reg_rdata_o = 32'(regs_q[C_P1 +: 7]);
-      4'h4: reg_rdata_o = 32'(regs_q[C_P2 +: 8]);
-      4'h5: reg_rdata_o = 32'(regs_q[C_EDGE +: 8]);
-      4'h6: reg_rdata_o = 32'(regs_q[C_UNIQ +: 7]);
-      4'h7: reg_rdata_o = {23'd0, regs_q[C_LR_EN], 5'd0, regs_q[C_LR_TOL +: 3]};
-      4'h8: reg_rdata_o = {30'd0, regs_q[C_PARABOLA], regs_q[C_MEDIAN]};
-      4'h9: reg_rdata_o = {frames_q, 12'd0, sticky_q, run_q};
-      4'hA: reg_rdata_o = 32'(lat_reg);
-      4'hB: reg_rdata_o = {16'(MAX_H), 16'(MAX_W)};
-      4'hC: reg_rdata_o = {8'(RROWS), 4'(MIN_GS), 3'd0, regs_q[C_RECT_EN], 2'd0,
-                           regs_q[C_RECT_K +: 6], 5'd0, regs_q[C_RECT_S +: 3]};
-      4'hD: reg_rdata_o = {7'd0, node_sel_q};
+      stereo_pkg::REG_ID:
+        reg_rdata_o = {stereo_pkg::ID_MAGIC, 4'(CHIN), 4'(CWIN), 8'(D), stereo_pkg::ID_VERSION};
+      stereo_pkg::REG_WIDTH:  reg_rdata_o = 32'(regs_q[C_WIDTH +: XW]);
+      stereo_pkg::REG_HEIGHT: reg_rdata_o = 32'(regs_q[C_HEIGHT +: (YW-1)]);
+      stereo_pkg::REG_P1:     reg_rdata_o = 32'(regs_q[C_P1 +: P1W]);
+      stereo_pkg::REG_P2:     reg_rdata_o = 32'(regs_q[C_P2 +: P2W]);
+      stereo_pkg::REG_EDGE:   reg_rdata_o = 32'(regs_q[C_EDGE +: EDGEW]);
+      stereo_pkg::REG_UNIQ:   reg_rdata_o = 32'(regs_q[C_UNIQ +: UNIQW]);
+      stereo_pkg::REG_LR:
+        reg_rdata_o = 32'(regs_q[C_LR_TOL +: LR_TOLW]) | (32'(regs_q[C_LR_EN]) << stereo_pkg::LR_EN_BIT);
+      stereo_pkg::REG_CTRL:
+        reg_rdata_o = (32'(regs_q[C_MEDIAN]) << stereo_pkg::CTRL_MEDIAN_BIT) |
+                      (32'(regs_q[C_PARABOLA]) << stereo_pkg::CTRL_PARABOLA_BIT);
+      stereo_pkg::REG_STATUS:
+        reg_rdata_o = 32'(run_q) | (32'(sticky_q) << stereo_pkg::STATUS_STICKY_LSB) |
+                      (32'(frames_q) << stereo_pkg::STATUS_FRAMES_LSB);
+      stereo_pkg::REG_LATENCY: reg_rdata_o = lat_cnt_q == '0 ? 32'(lat_q) : '0;
+      stereo_pkg::REG_MAX:     reg_rdata_o = {16'(MAX_H), 16'(MAX_W)};
+      stereo_pkg::REG_RECT:
+        reg_rdata_o = 32'(regs_q[C_RECT_S +: RECT_SW]) |
+                      (32'(regs_q[C_RECT_K +: RECT_KW]) << stereo_pkg::RECT_K_LSB) |
+                      (32'(regs_q[C_RECT_EN]) << stereo_pkg::RECT_EN_BIT) |
+                      (32'(MIN_GS) << stereo_pkg::RECT_MIN_GS_LSB) |
+                      (32'(RROWS) << stereo_pkg::RECT_RROWS_LSB);
+      stereo_pkg::REG_NODE_SEL: reg_rdata_o = 32'(node_sel_q);
       default: reg_rdata_o = '0;
     endcase
   end
@@ -144,7 +187,6 @@ module stereo_top
   logic [SLW-1:0]       slot_q;   // rectify ring slot of row ys_q (ys_q mod RROWS)
   logic                 room;
   logic                 input_step;   // the current step consumes a pixel pair
-  logic                 start;        // this clock takes step 0 of a new frame
   logic                 en;           // this clock takes a step
   logic                 push;
   logic [PW-1:0]                 out_pos;
@@ -224,7 +266,8 @@ module stereo_top
     .clk_i, .en_i(en), .cfg_i(cfg_q), .wr_i(take),
     .pix_l_i(take ? in_left_i : 8'd0), .pix_r_i(take ? in_right_i : 8'd0),
     .xs_i(step_pos[YW +: XW]), .ys_i(step_pos[0 +: YW]), .slot_i(step_slot),
-    .tw_i(tw), .tw_cam_i(node_sel_q[24]), .tw_j_i(node_sel_q[23:12]), .tw_n_i(node_sel_q[11:0]),
+    .tw_i(tw), .tw_cam_i(node_sel_q[stereo_pkg::NODE_CAM_BIT]), .tw_j_i(node_sel_q[NCW +: NRW]),
+    .tw_n_i(node_sel_q[NCW-1:0]),
     .tw_x_i(node_x_q), .tw_y_i(reg_wdata_i), .pix_l_o(rect_l), .pix_r_o(rect_r)
   );
 

@@ -27,6 +27,19 @@ set(GLASSES_RTL_SOURCES
   ${GLASSES_RTL_DIR}/stereo_output.sv
   ${GLASSES_RTL_DIR}/stereo_top.sv)
 set(GLASSES_RTL_HEADERS ${GLASSES_RTL_DIR}/stereo_local.svh)
+# Concurrent SVA checkers, bound to their stages (rtl/README.md, "Assertions"): the regression
+# builds only (the speed build, yosys and iverilog never see them). d32_5x5 also makes the signals
+# of rtl/sva/stereo_plant.vlt writable for the fault-planting tests (tests/rtl/test_rtl_sva.cpp).
+set(GLASSES_RTL_SVA_SOURCES
+  ${GLASSES_RTL_DIR}/sva/stereo_sva.vlt
+  ${GLASSES_RTL_DIR}/sva/stereo_top_sva.sv
+  ${GLASSES_RTL_DIR}/sva/stereo_output_sva.sv
+  ${GLASSES_RTL_DIR}/sva/stereo_pos_sva.sv
+  ${GLASSES_RTL_DIR}/sva/stereo_select_sva.sv
+  ${GLASSES_RTL_DIR}/sva/stereo_sva_bind.sv)
+set(GLASSES_RTL_EXTRA_d32_5x5 ${GLASSES_RTL_SVA_SOURCES} ${GLASSES_RTL_DIR}/sva/stereo_plant.vlt)
+set(GLASSES_RTL_EXTRA_d64_9x7 ${GLASSES_RTL_SVA_SOURCES})
+set(GLASSES_RTL_EXTRA_d128_9x7 ${GLASSES_RTL_SVA_SOURCES})
 
 # All models live in one library so that the Verilator runtime is compiled once.
 add_library(glasses_rtl_models STATIC)
@@ -40,7 +53,7 @@ function(glasses_verilate name d cw ch)
   verilate(glasses_rtl_models ${ARGN}
     PREFIX Vstereo_${name} TOP_MODULE stereo_top DIRECTORY ${dir} THREADS 1
     INCLUDE_DIRS ${GLASSES_RTL_DIR}
-    SOURCES ${GLASSES_RTL_SOURCES})
+    SOURCES ${GLASSES_RTL_SOURCES} ${GLASSES_RTL_EXTRA_${name}})
   set(GLASSES_RTL_INCLUDES ${GLASSES_RTL_INCLUDES} ${dir} PARENT_SCOPE)
 endfunction()
 

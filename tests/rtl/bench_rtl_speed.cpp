@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
-// Verilator speed of the stereo_top speed build (d64_9x7_fast): simulated clocks per second of
-// wall time for one 640x480 D64 frame on one core. Counter "cycles_per_s".
+// Verilator speed of the stereo_top speed build (d64_9x7_fast): simulated clocks and pixels per
+// second of CPU time for one 640x480 D64 frame on one core (glasses::rtl::run_frame: reset, the
+// register writes, W*H input clocks, the LAT flush). Counters "cycles_per_s", "pixels_per_s".
 #include <benchmark/benchmark.h>
 
 #include <opencv2/core.hpp>
@@ -20,14 +21,17 @@ void BM_RtlFrame640x480D64(benchmark::State& state) {
   cv::randu(left, 0, 256);
   cv::randu(right, 0, 256);
   dut->reset(2);
-  std::uint64_t cycles = 0;
+  std::uint64_t cycles = 0, pixels = 0;
   for (auto _ : state) {
     const std::uint64_t c0 = dut->cycles();
     glasses::rtl::run_frame(*dut, c, nullptr, false, left, right, disparity);
     cycles += dut->cycles() - c0;
+    pixels += static_cast<std::uint64_t>(c.width) * static_cast<std::uint64_t>(c.height);
   }
   state.counters["cycles_per_s"] =
       benchmark::Counter(static_cast<double>(cycles), benchmark::Counter::kIsRate);
+  state.counters["pixels_per_s"] =
+      benchmark::Counter(static_cast<double>(pixels), benchmark::Counter::kIsRate);
   state.counters["cycles_per_frame"] =
       static_cast<double>(cycles) / static_cast<double>(state.iterations());
 }

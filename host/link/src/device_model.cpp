@@ -25,11 +25,12 @@ DeviceModel::DeviceModel(DeviceModelOptions options) : options_(options) {
   using namespace pipeline_reg;
   regs_[kWidth] = static_cast<std::uint32_t>(options_.build.max_width);
   regs_[kHeight] = static_cast<std::uint32_t>(options_.build.max_height);
-  regs_[kP1] = 10;
+  // The pipeline's reset values (rtl/stereo_pkg.sv DEF_*, the specification's defaults).
+  regs_[kP1] = 12;
   regs_[kP2] = 120;
   regs_[kEdge] = 8;
-  regs_[kUniq] = 5;
-  regs_[kLr] = 0x101;
+  regs_[kUniq] = 0;
+  regs_[kLr] = 0x103;
   regs_[kCtrl] = 1;
   regs_[kRect] = 4u | (2u << 8);
 }

@@ -88,6 +88,8 @@ module glasses_regs #(
       exposure_q     <= 32'd5000;
     end else if (we_i) begin
       unique case (addr_i)
+        // stereo_pkg::REG_WIDTH, REG_HEIGHT (literals here: GlassesBoard.I2cSlaveRegisters compiles
+        // this file without rtl/stereo_pkg.sv)
         8'h01: width_q <= wdata_i[11:0];
         8'h02: height_q <= wdata_i[11:0];
         8'(LP_REG_STREAM): begin

@@ -6,6 +6,7 @@
 
 #include "Vstereo_d128_9x7.h"
 #include "Vstereo_d32_5x5.h"
+#include "Vstereo_d32_5x5___024root.h"
 #include "Vstereo_d64_9x7.h"
 #include "Vstereo_d64_9x7_fast.h"
 #include "glasses/rtl/dut.hpp"
@@ -19,7 +20,8 @@ constexpr int kMaxH = 512;
 constexpr int kRectRows = 48;     // -GRROWS (sim/verilator/CMakeLists.txt)
 constexpr int kMinGridShift = 3;  // -GMIN_GS
 
-template <class V, bool kTrace, bool kCoverage>
+// kPlant: the build makes the signals of rtl/sva/stereo_plant.vlt writable (d32_5x5 only).
+template <class V, bool kTrace, bool kCoverage, bool kPlant = false>
 class DutImpl final : public Dut {
  public:
   explicit DutImpl(BuildInfo info)
@@ -43,17 +45,19 @@ class DutImpl final : public Dut {
     DutInputs idle;
     set_inputs(idle);
     top_->rst_ni = 0;
-    top_->eval();
-    for (int i = 0; i < cycles; ++i) tick();
+    for (int i = 0; i < cycles; ++i) {
+      low_phase();
+      rising_edge();
+    }
     top_->rst_ni = 1;
-    top_->eval();
+    low_phase();
   }
 
   void pulse_reset() override { reset(1); }
 
   DutOutputs clock(const DutInputs& in) override {
     set_inputs(in);
-    top_->eval();
+    low_phase();
     DutOutputs out;
     out.in_ready = top_->in_ready_o != 0;
     out.out_valid = top_->out_valid_o != 0;
@@ -61,7 +65,7 @@ class DutImpl final : public Dut {
     out.sof = top_->out_sof_o != 0;
     out.eol = top_->out_eol_o != 0;
     out.reg_rdata = top_->reg_rdata_o;
-    tick();
+    rising_edge();
     return out;
   }
 
@@ -74,6 +78,41 @@ class DutImpl final : public Dut {
 
   std::uint64_t cycles() const override { return cycles_; }
   bool assertion_failed() const override { return ctx_->gotError(); }
+
+  bool plant(Fault fault) override {
+    if constexpr (kPlant) {
+      auto& r = *top_->rootp;
+      switch (fault) {
+        case Fault::kFifoCountLow:
+          r.stereo_top__DOT__u_output__DOT__cnt_q =
+              (r.stereo_top__DOT__u_output__DOT__cnt_q - 1) & 3;
+          break;
+        case Fault::kFifoHeadChange:
+          if (r.stereo_top__DOT__u_output__DOT__rd_q != 0) {
+            r.stereo_top__DOT__u_output__DOT__f1_q ^= 1;
+          } else {
+            r.stereo_top__DOT__u_output__DOT__f0_q ^= 1;
+          }
+          break;
+        case Fault::kSkipColumn:
+          r.stereo_top__DOT__xs_q = (r.stereo_top__DOT__xs_q + 1) & 0xfff;
+          break;
+        case Fault::kSkipRow:
+          r.stereo_top__DOT__ys_q = (r.stereo_top__DOT__ys_q + 1) & 0x1fff;
+          break;
+        case Fault::kChainStage: {
+          // ch_d holds D = 32 fields of 5 bits; stage 3 is bits 15..19.
+          auto& chain = r.stereo_top__DOT__u_select__DOT__ch_d;
+          chain[0] = (chain[0] & ~(0x1fU << 15)) | (7U << 15);
+          break;
+        }
+      }
+      return true;  // the next clock's low phase evaluates the design with the planted value
+    } else {
+      (void)fault;
+      return false;
+    }
+  }
 
   bool open_trace(const std::string& path) override {
     if constexpr (kTrace) {
@@ -120,7 +159,22 @@ class DutImpl final : public Dut {
     top_->reg_wdata_i = in.reg_wdata;
   }
 
-  void tick() {
+  // A clock is two evaluations: the low phase with the clock's inputs (clk_i is already 0: the
+  // outputs of the clock), then the rising edge. rising_edge() lowers clk_i without evaluating;
+  // the next low_phase() evaluates that falling edge (no process is sensitive to it) together with
+  // the next clock's inputs, so the former separate falling-edge evaluation is not needed.
+  void low_phase() {
+    top_->eval();
+    if constexpr (kTrace) {
+      // Once per clock (after reset the first clock evaluates its low phase a second time).
+      if (trace_ && low_dumped_ != time_) {
+        trace_->dump(time_ * 10 + 5);
+        low_dumped_ = time_;
+      }
+    }
+  }
+
+  void rising_edge() {
     top_->clk_i = 1;
     top_->eval();
     ++time_;
@@ -128,10 +182,6 @@ class DutImpl final : public Dut {
       if (trace_) trace_->dump(time_ * 10);
     }
     top_->clk_i = 0;
-    top_->eval();
-    if constexpr (kTrace) {
-      if (trace_) trace_->dump(time_ * 10 + 5);
-    }
     ++cycles_;
   }
 
@@ -140,6 +190,7 @@ class DutImpl final : public Dut {
   std::unique_ptr<V> top_;
   std::unique_ptr<VerilatedFstC> trace_;
   std::uint64_t time_ = 0;
+  std::uint64_t low_dumped_ = ~std::uint64_t{0};  // time_ of the last low-phase dump
   std::uint64_t cycles_ = 0;
 };
 
@@ -157,7 +208,7 @@ std::vector<BuildInfo> builds() {
 std::unique_ptr<Dut> make_dut(std::string_view build) {
   for (const BuildInfo& b : builds()) {
     if (b.name != build) continue;
-    if (b.name == "d32_5x5") return std::make_unique<DutImpl<Vstereo_d32_5x5, true, true>>(b);
+    if (b.name == "d32_5x5") return std::make_unique<DutImpl<Vstereo_d32_5x5, true, true, true>>(b);
     if (b.name == "d64_9x7") return std::make_unique<DutImpl<Vstereo_d64_9x7, true, false>>(b);
     if (b.name == "d128_9x7") return std::make_unique<DutImpl<Vstereo_d128_9x7, true, false>>(b);
     if (b.name == "d64_9x7_fast") {

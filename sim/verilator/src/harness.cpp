@@ -139,6 +139,9 @@ SessionReport run_impl(Dut& dut, const std::vector<FrameSpec>& frames, const Run
   };
   long src_k = 0;
   bool presenting = false;
+  // The LATENCY register is checked in the clock from which it holds the running frame's LAT.
+  std::uint64_t latency_check_cycle = 0;  // 0: no check pending
+  long latency_expected = 0;
 
   auto frame_len = [&](std::size_t f) {
     const long n = static_cast<long>(frames[f].config.width) * frames[f].config.height;
@@ -150,6 +153,16 @@ SessionReport run_impl(Dut& dut, const std::vector<FrameSpec>& frames, const Run
     if (static_cast<double>(dut.cycles() - cycle0) > budget) {
       fail("timeout: the session did not finish within " + std::to_string(budget) + " clocks");
       break;
+    }
+    if (latency_check_cycle != 0 && dut.cycles() >= latency_check_cycle) {
+      const long got = static_cast<long>(dut.read_reg(kRegLatency));
+      if (got != latency_expected) {
+        fail("LATENCY register " + std::to_string(got) + " " +
+             std::to_string(kLatencyRegisterClocks + 1) +
+             " clocks after the start of frame, documented formula " +
+             std::to_string(latency_expected));
+      }
+      latency_check_cycle = 0;
     }
     queue_pending();
     DutInputs in;
@@ -241,9 +254,13 @@ SessionReport run_impl(Dut& dut, const std::vector<FrameSpec>& frames, const Run
     if (in.in_valid && out.in_ready) {
       presenting = false;
       if (src_k == 0) {
-        if (static_cast<long>(dut.read_reg(kRegLatency)) != ctl.lat) {
-          fail("LATENCY register differs from the documented formula");
+        // In the clock after the start step LATENCY is being computed (reads 0); the frame's LAT
+        // is checked kLatencyRegisterClocks clocks later.
+        if (dut.read_reg(kRegLatency) != 0) {
+          fail("LATENCY register not 0 in the clock after the start of frame (being computed)");
         }
+        latency_check_cycle = dut.cycles() + static_cast<std::uint64_t>(kLatencyRegisterClocks);
+        latency_expected = ctl.lat;
         if (src_f + 1 < frames.size()) pending = static_cast<long>(src_f + 1);
       }
       ++src_k;
@@ -254,6 +271,7 @@ SessionReport run_impl(Dut& dut, const std::vector<FrameSpec>& frames, const Run
         if (do_reset) {
           dut.reset(2);
           ctl = Control{};
+          latency_check_cycle = 0;
           regq.clear();  // (the table memories keep their contents through reset)
           pending = src_f < frames.size() ? static_cast<long>(src_f) : -1;
           regs_frame = frames.size();

@@ -49,6 +49,17 @@ struct DutOutputs {
   std::uint32_t reg_rdata = 0;
 };
 
+/// Faults the assertion tests (tests/rtl/test_rtl_sva.cpp) plant on purpose: each overwrites one
+/// register of the design between two clocks (rtl/sva/stereo_plant.vlt; rtl/README.md,
+/// "Assertions").
+enum class Fault {
+  kFifoCountLow,    ///< output FIFO count one below the words held: the next word overflows it
+  kFifoHeadChange,  ///< bit 0 of the word at the output FIFO's head flips: a stalled beat changes
+  kSkipColumn,      ///< step sequencer's column + 1: a line one pixel short
+  kSkipRow,         ///< step sequencer's row + 1: a frame one line short
+  kChainStage,      ///< left-right chain stage 3 claims d = 7 (> 3): the diagonal misaligned
+};
+
 class Dut {
  public:
   virtual ~Dut() = default;
@@ -64,6 +75,9 @@ class Dut {
   [[nodiscard]] virtual std::uint64_t cycles() const = 0;
   /// True once an assertion of the design has failed (regression builds).
   [[nodiscard]] virtual bool assertion_failed() const = 0;
+  /// Plants the fault now (before the next clock); false on a build without the writable
+  /// signals (only d32_5x5 has them).
+  virtual bool plant(Fault fault) = 0;
   /// FST waveform from now on (builds with trace only; false otherwise).
   virtual bool open_trace(const std::string& path) = 0;
   virtual void close_trace() = 0;

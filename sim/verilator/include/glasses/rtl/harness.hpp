@@ -73,6 +73,10 @@ RectSchedule rect_schedule(const BuildInfo& build, const stereo::RectTable& tabl
 /// LAT of rtl/README.md: word k of a frame is pushed in step k + LAT (rect_lag = K, 0 when off).
 long latency_steps(const BuildInfo& build, int width, int rect_lag = 0);
 
+/// The LATENCY register (rtl/README.md, 0xA) reads 0 in this many clocks after the clock of a
+/// start-of-frame beat (it is being computed), then the frame's LAT until the next start of frame.
+inline constexpr int kLatencyRegisterClocks = 8;
+
 /// Register values of a config (address, value), with rectification on for a non-null table
 /// (its schedule, zero without a table, into *schedule when given); throws glasses::Error if the
 /// build cannot run it.

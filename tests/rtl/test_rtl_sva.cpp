@@ -1,0 +1,172 @@
+// SPDX-License-Identifier: Apache-2.0
+// The concurrent SVA properties of rtl/sva/ bite: for each kind of property (stream rule, FIFO
+// overflow, frame structure, left-right chain alignment) one run breaks it on purpose (the source
+// changes a stalled beat, or glasses::rtl::Dut::plant overwrites one register of the design
+// between two clocks) and the failure is seen by the test exactly as the regression sees it
+// (Dut::assertion_failed, which the harness turns into a failed session, and the assertion's
+// message); the same run without the fault passes. rtl/README.md, "Assertions", lists the
+// properties and the test that breaks each.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "glasses/rtl/dut.hpp"
+#include "glasses/rtl/harness.hpp"
+#include "glasses/stereo/engine.hpp"
+
+namespace glasses::rtl {
+namespace {
+
+// What the run breaks, at the first clock in which the source is stalled (in_valid && !in_ready)
+// because the sink holds back a full output FIFO.
+enum class Breakage { kNone, kSourceChangesBeat, kPlant };
+
+struct SvaRun {
+  bool assertion_failed = false;
+  std::string log;     // what the design printed (Verilator writes $error to stdout)
+  long pixels = 0;     // W * H of the frame
+  long words = 0;      // output beats taken
+  bool broke = false;  // the breakage was applied
+};
+
+SvaRun run_frame_breaking(const std::string& build, Breakage breakage, Fault fault = Fault{}) {
+  std::unique_ptr<Dut> dut = make_dut(build);
+  const BuildInfo& b = dut->info();
+  // A small frame: W > D, H > the census window; LAT (d32_5x5: 3 * 40 + 2 + 32 + 21 = 175 steps)
+  // is below W * H, so words leave the pipeline while the last rows are still coming in.
+  const int w = b.disparities + 8, h = b.census_h + 1;
+  stereo::StereoConfig c;
+  c.width = w;
+  c.height = h;
+  c.disparities = b.disparities;
+  c.census = b.census_w == 5 ? stereo::CensusWindow::k5x5 : stereo::CensusWindow::k9x7;
+
+  SvaRun run;
+  testing::internal::CaptureStdout();
+  dut->reset(4);
+  for (const auto& [addr, value] : register_writes(b, c)) {
+    DutInputs wr;
+    wr.reg_we = true;
+    wr.reg_addr = addr;
+    wr.reg_wdata = value;
+    dut->clock(wr);
+  }
+  std::mt19937 rng(7);
+  std::vector<std::uint8_t> left(static_cast<std::size_t>(w) * h), right(left.size());
+  for (std::size_t i = 0; i < left.size(); ++i) {
+    left[i] = static_cast<std::uint8_t>(rng());
+    right[i] = static_cast<std::uint8_t>(rng());
+  }
+  const long pixels = static_cast<long>(w) * h;
+  run.pixels = pixels;
+  long k = 0;                      // next pixel to send
+  bool stalling = false;           // the sink holds the output back
+  std::optional<long> release_at;  // clock at which the sink takes words again
+  bool stalled_last = false;       // in the last clock the source was stalled on a full FIFO
+  std::uint8_t corrupt = 0;        // XOR applied to the offered left pixel (source breakage)
+  for (long clk = 0; clk < 4 * (pixels + latency_steps(b, w)) && run.words < pixels; ++clk) {
+    if (stalled_last && !run.broke && breakage != Breakage::kNone) {
+      run.broke = true;
+      if (breakage == Breakage::kSourceChangesBeat) corrupt = 0x5a;
+      if (breakage == Breakage::kPlant) {
+        EXPECT_TRUE(dut->plant(fault)) << "build " << build;
+      }
+    }
+    DutInputs in;
+    in.in_valid = k < pixels;
+    if (in.in_valid) {
+      in.left = static_cast<std::uint8_t>(left[static_cast<std::size_t>(k)] ^ corrupt);
+      in.right = right[static_cast<std::size_t>(k)];
+      in.sof = k == 0;
+      in.eol = k % w == w - 1;
+    }
+    if (release_at && clk >= *release_at) stalling = false;
+    in.out_ready = !stalling;
+    const DutOutputs out = dut->clock(in);
+    if (in.in_valid && out.in_ready) {
+      ++k;
+      corrupt = 0;
+    }
+    if (out.out_valid && in.out_ready) ++run.words;
+    // The first word holds the sink back until the FIFO is full and the source stalls; the sink
+    // lets go a few clocks after that (after the breakage).
+    if (out.out_valid && !release_at && !stalling) stalling = true;
+    stalled_last = in.in_valid && !out.in_ready && out.out_valid && stalling;
+    if (stalled_last && !release_at) release_at = clk + 4;
+  }
+  std::fflush(stdout);
+  run.log = testing::internal::GetCapturedStdout();
+  run.assertion_failed = dut->assertion_failed();
+  return run;
+}
+
+void expect_fires(const SvaRun& broken, const SvaRun& clean, const std::string& message) {
+  EXPECT_TRUE(broken.broke) << "the run never reached a stalled source";
+  EXPECT_TRUE(broken.assertion_failed);
+  EXPECT_NE(broken.log.find(message), std::string::npos) << "log:\n" << broken.log;
+  EXPECT_FALSE(clean.assertion_failed) << clean.log;
+  EXPECT_EQ(clean.log.find("SVA"), std::string::npos) << clean.log;
+  EXPECT_EQ(clean.words, clean.pixels);
+}
+
+TEST(RtlSva, InputStreamRuleFiresWhenTheSourceChangesAStalledBeat) {
+  const SvaRun broken = run_frame_breaking("d32_5x5", Breakage::kSourceChangesBeat);
+  const SvaRun clean = run_frame_breaking("d32_5x5", Breakage::kNone);
+  expect_fires(broken, clean, "SVA stream rule: input beat changed");
+}
+
+TEST(RtlSva, OutputStreamRuleFiresWhenTheStalledBeatChanges) {
+  const SvaRun broken = run_frame_breaking("d32_5x5", Breakage::kPlant, Fault::kFifoHeadChange);
+  const SvaRun clean = run_frame_breaking("d32_5x5", Breakage::kNone);
+  expect_fires(broken, clean, "SVA stream rule: output beat changed");
+  EXPECT_NE(broken.log.find("SVA FIFO order"), std::string::npos) << broken.log;
+}
+
+TEST(RtlSva, FifoOverflowFiresWhenTheFullFifoTakesAWord) {
+  const SvaRun broken = run_frame_breaking("d32_5x5", Breakage::kPlant, Fault::kFifoCountLow);
+  const SvaRun clean = run_frame_breaking("d32_5x5", Breakage::kNone);
+  expect_fires(broken, clean, "SVA FIFO overflow");
+}
+
+TEST(RtlSva, FrameStructureFiresOnAShortLine) {
+  const SvaRun broken = run_frame_breaking("d32_5x5", Breakage::kPlant, Fault::kSkipColumn);
+  const SvaRun clean = run_frame_breaking("d32_5x5", Breakage::kNone);
+  // The stages' positions jump (census first), and a word is missing from the output line.
+  expect_fires(broken, clean, "SVA frame structure: position");
+  EXPECT_NE(broken.log.find("u_census.u_pos_sva"), std::string::npos) << broken.log;
+  EXPECT_NE(broken.log.find("pushed where"), std::string::npos) << broken.log;
+}
+
+TEST(RtlSva, FrameStructureFiresOnAShortFrame) {
+  const SvaRun broken = run_frame_breaking("d32_5x5", Breakage::kPlant, Fault::kSkipRow);
+  const SvaRun clean = run_frame_breaking("d32_5x5", Breakage::kNone);
+  expect_fires(broken, clean, "SVA frame structure: input ended after");
+}
+
+TEST(RtlSva, LeftRightChainAlignmentFiresOnAMisplacedStage) {
+  const SvaRun broken = run_frame_breaking("d32_5x5", Breakage::kPlant, Fault::kChainStage);
+  const SvaRun clean = run_frame_breaking("d32_5x5", Breakage::kNone);
+  expect_fires(broken, clean, "SVA left-right chain misaligned at stage 3");
+}
+
+// Every regression build has the checkers bound (the speed build has none): the input rule fires
+// in each, and passes when the source keeps the rule.
+TEST(RtlSva, EveryRegressionBuildChecks) {
+  for (const BuildInfo& b : builds()) {
+    if (b.fast) continue;
+    const SvaRun broken = run_frame_breaking(b.name, Breakage::kSourceChangesBeat);
+    const SvaRun clean = run_frame_breaking(b.name, Breakage::kNone);
+    EXPECT_TRUE(broken.assertion_failed) << b.name;
+    EXPECT_NE(broken.log.find("SVA stream rule: input beat changed"), std::string::npos) << b.name;
+    EXPECT_FALSE(clean.assertion_failed) << b.name << "\n" << clean.log;
+  }
+}
+
+}  // namespace
+}  // namespace glasses::rtl
