@@ -7,7 +7,7 @@ CMAKE_FLAGS ?=
 DATA ?=
 DEMO_OUT ?= out/demo
 
-.PHONY: all deps configure build test test-rtl bench-rtl demo bench bench-engine bench-accuracy bench-link soak-link lint lint-rtl synth format clean fuzz synth-board bench-flash cross test-arm package test-sanitize
+.PHONY: all deps configure build test test-rtl bench-rtl demo bench bench-engine bench-accuracy bench-link soak-link lint lint-rtl synth format clean fuzz synth-board bench-flash cross test-arm package test-sanitize eval-sweep
 
 all: build
 
@@ -75,6 +75,17 @@ soak-link: build
 bench-flash: build
 	@umockdev-wrapper $(BUILD)/bin/bench_flash_device
 	@umockdev-wrapper $(BUILD)/bin/bench_flash_device --power-cuts 0
+
+# The evaluation sweep (docs/simulator.md, "Sweep"): both sweep walks over the whole grid (116 walks
+# of 20 s, 46,400 frames at 320x240: 438 s of CPU, 49 min on the loaded shared machine). The table to
+# stdout, everything to $(EVAL_SWEEP_JSON). EVAL_SWEEP_RIG=host/calib/default/glasses-752x480.yaml
+# renders at the sensor's native size. `make test` runs the quick subset (evaluate_sweep_test).
+EVAL_SWEEP_JSON ?= $(BUILD)/eval-sweep.json
+EVAL_SWEEP_RIG ?=
+eval-sweep: build
+	@$(BUILD)/bin/glasses sim evaluate --sweep full --scenario sim/scenarios/sweep_free.yaml \
+	  sim/scenarios/sweep_obstacles.yaml --json $(EVAL_SWEEP_JSON) \
+	  $(if $(EVAL_SWEEP_RIG),--rig-calibration $(EVAL_SWEEP_RIG))
 
 bench-accuracy: build
 	@$(BUILD)/bin/bench_accuracy $(if $(DATA),--data $(DATA),) --json $(BUILD)/accuracy.json

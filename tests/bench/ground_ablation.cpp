@@ -1,12 +1,16 @@
 // SPDX-License-Identifier: Apache-2.0
-// RANSAC ablation (docs/ground.md): plain RANSAC, then + degeneracy check, + T(1,1), + MSAC,
-// + adaptive termination, + LS refinement, on synthetic v-disparity-like lines with 30-70 % inliers
-// and on the v-disparity points of the real scenes' ground truth. Prints markdown tables of mean
-// hypotheses, point evaluations and time per call, line error and success rate over many seeds.
+// RANSAC ablation (docs/ground.md): the baseline is standard adaptive RANSAC with a least-squares
+// refit of the inliers; each feature of the full estimator (degeneracy check, T(1,1), MSAC, early
+// exit, weighted sampling) is added alone to the baseline and removed alone from the full
+// estimator, all through RansacConfig's switches of the real estimator. On synthetic
+// v-disparity-like lines with 30-70 % inliers and on the v-disparity points of the real scenes.
+// Prints markdown tables of mean hypotheses, point evaluations and time per call, line error and
+// success rate over many seeds, and a summary over the data sets.
 //   bench_ground_ablation [--seeds N] [--data DIR] [--cell-fraction F (real scenes' point
 //   selection)] [--source gt|model (real scenes' disparity: ground truth or the stereo model)]
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -43,30 +47,73 @@ double line_error(const Problem& p, double a, double b) {
   return e;
 }
 
+/// One configuration of the ablation and what it is compared with (-1: nothing).
+struct Variant {
+  std::string name;
+  RansacConfig config;
+  int reference = -1;
+};
+
+/// The rows: the baseline (standard adaptive RANSAC with a least-squares refit), each feature added
+/// alone to it, the full estimator, each feature removed alone from it (plus the refit and the
+/// adaptive termination), and the former fixed-count "plain" baseline for comparison.
+std::vector<Variant> variants(double threshold, double eps_min) {
+  // One hypotheses cap for every row: the fixed count that reaches eta = 0.99 at eps_min with
+  // T(1,1) (eps^3), so that no configuration is cut short by the cap before the full one is.
+  const int cap = static_cast<int>(std::ceil(required_hypotheses(eps_min, 3, 0.99)));
+  std::vector<Variant> v;
+  v.push_back({"baseline: adaptive RANSAC + LS refit", testing::baseline(threshold, cap), -1});
+  for (int f = 0; f < testing::kFeatures; ++f) {
+    RansacConfig c = testing::baseline(threshold, cap);
+    testing::set_feature(c, static_cast<testing::Feature>(f), true);
+    v.push_back({std::string("baseline + ") + testing::kFeatureNames[f], c, 0});
+  }
+  const int full = static_cast<int>(v.size());
+  v.push_back({"full (all features)", testing::full(threshold, cap), 0});
+  for (int f = 0; f < testing::kFeatures; ++f) {
+    RansacConfig c = testing::full(threshold, cap);
+    testing::set_feature(c, static_cast<testing::Feature>(f), false);
+    v.push_back({std::string("full - ") + testing::kFeatureNames[f], c, full});
+  }
+  RansacConfig no_refit = testing::full(threshold, cap);
+  no_refit.refine = false;
+  v.push_back({"full - LS refit", no_refit, full});
+  RansacConfig fixed = testing::full(threshold, cap);
+  fixed.adaptive = false;  // exactly `cap` hypotheses
+  v.push_back({"full - adaptive (fixed count)", fixed, full});
+  v.push_back({"former plain (fixed count, no refit)", testing::variant(0, threshold, eps_min), 0});
+  return v;
+}
+
+struct Summary {
+  std::string data;
+  std::vector<double> evaluations, success, error;  // per variant: mean, %, mean px
+};
+
 template <class MakeProblem>
-void run(const char* title, int seeds, double threshold, double eps_min, double success_px,
-         MakeProblem make) {
+Summary run(const char* title, const char* data_name, int seeds, double threshold, double eps_min,
+            double success_px, MakeProblem make) {
+  const std::vector<Variant> rows = variants(threshold, eps_min);
   std::printf("\n### %s\n\n", title);
   std::printf(
-      "threshold %.3f px, fixed budgets for eps_min = %.2f at eta = 0.99, success: line "
-      "error <= %.2f px, %d seeds\n\n",
-      threshold, eps_min, success_px, seeds);
+      "threshold %.3f px, hypotheses cap %d (eta = 0.99 at eps_min = %.2f with T(1,1)), success: "
+      "line error <= %.2f px, %d seeds; ratio: point evaluations of the reference row (the "
+      "baseline for '+' rows, the full estimator for '-' rows) / this row's\n\n",
+      threshold, rows[0].config.max_hypotheses, eps_min, success_px, seeds);
   std::printf(
       "| variant | hypotheses | point evaluations | time/call (us) | line error mean | "
       "median | success |\n|---|---:|---:|---:|---:|---:|---:|\n");
   RobustEstimator<LineModel> est;
   RansacResult<LineModel::Params> r;
-  double plain_evals = 0;
-  for (int step = 0; step < testing::kVariants; ++step) {
+  Summary summary;
+  summary.data = data_name;
+  for (const Variant& variant : rows) {
     Row row;
-    RansacConfig cfg = testing::variant(step, threshold, eps_min, 0.99);
-    if (cfg.adaptive)
-      cfg.max_hypotheses = testing::variant(2, threshold, eps_min, 0.99).max_hypotheses;
     for (int seed = 0; seed < seeds; ++seed) {
       const Problem& p = make(seed);
       Rng rng(seed + 1);
       const auto t0 = std::chrono::steady_clock::now();
-      est.estimate(p.model, p.points, cfg, rng, r);
+      est.estimate(p.model, p.points, variant.config, rng, r);
       const auto t1 = std::chrono::steady_clock::now();
       row.micros += std::chrono::duration<double, std::micro>(t1 - t0).count();
       row.hypotheses += r.stats.hypotheses;
@@ -79,15 +126,49 @@ void run(const char* title, int seeds, double threshold, double eps_min, double 
     std::sort(sorted.begin(), sorted.end());
     double mean = 0;
     for (double e : sorted) mean += std::min(e, 100.0);
-    if (step == 0) plain_evals = row.evaluations;
-    std::printf("| %s | %.1f | %.0f (%.2fx fewer) | %.2f | %.4f | %.4f | %.1f %% |\n",
-                testing::kVariantNames[step], row.hypotheses / seeds, row.evaluations / seeds,
-                plain_evals / row.evaluations, row.micros / seeds, mean / seeds,
-                sorted[sorted.size() / 2], 100.0 * row.success / seeds);
+    summary.evaluations.push_back(row.evaluations / seeds);
+    summary.success.push_back(100.0 * row.success / seeds);
+    summary.error.push_back(mean / seeds);
+    char ratio[32] = "";
+    if (variant.reference >= 0) {
+      std::snprintf(ratio, sizeof ratio, " (%.2fx)",
+                    summary.evaluations[static_cast<std::size_t>(variant.reference)] /
+                        summary.evaluations.back());
+    }
+    std::printf("| %s | %.1f | %.0f%s | %.2f | %.4f | %.4f | %.1f %% |\n", variant.name.c_str(),
+                row.hypotheses / seeds, row.evaluations / seeds, ratio, row.micros / seeds,
+                mean / seeds, sorted[sorted.size() / 2], summary.success.back());
+  }
+  return summary;
+}
+
+/// Point evaluations, success and mean line error of every variant on every data set in one table.
+void print_summary(const std::vector<Summary>& all) {
+  if (all.empty()) return;
+  const std::vector<Variant> rows = variants(1.0, 0.3);  // names and references only
+  std::printf(
+      "\n### Summary: point evaluations (ratio to the reference row), success, mean line "
+      "error (px)\n\n| variant |");
+  for (const Summary& s : all) std::printf(" %s |", s.data.c_str());
+  std::printf("\n|---|");
+  for (std::size_t i = 0; i < all.size(); ++i) std::printf("---|");
+  std::printf("\n");
+  for (std::size_t v = 0; v < rows.size(); ++v) {
+    std::printf("| %s |", rows[v].name.c_str());
+    for (const Summary& s : all) {
+      char ratio[32] = "";
+      if (rows[v].reference >= 0) {
+        std::snprintf(
+            ratio, sizeof ratio, " (%.2fx)",
+            s.evaluations[static_cast<std::size_t>(rows[v].reference)] / s.evaluations[v]);
+      }
+      std::printf(" %.0f%s, %.1f %%, %.3f |", s.evaluations[v], ratio, s.success[v], s.error[v]);
+    }
+    std::printf("\n");
   }
 }
 
-void synthetic_tables(int seeds) {
+void synthetic_tables(int seeds, std::vector<Summary>& out) {
   for (double eps : {0.3, 0.5, 0.7, -1.0}) {
     Problem p;
     p.model.min_dx = 2;
@@ -100,7 +181,13 @@ void synthetic_tables(int seeds) {
     } else {
       std::snprintf(title, sizeof title, "Synthetic line, 30-70 %% inliers (200 points)");
     }
-    run(title, seeds, 0.5, 0.3, 1.0, [&](int seed) -> const Problem& {
+    char data_name[32];
+    if (eps > 0) {
+      std::snprintf(data_name, sizeof data_name, "synthetic %.0f %%", eps * 100);
+    } else {
+      std::snprintf(data_name, sizeof data_name, "synthetic 30-70 %%");
+    }
+    out.push_back(run(title, data_name, seeds, 0.5, 0.3, 1.0, [&](int seed) -> const Problem& {
       Rng data(1000003ULL * (seed + 1));
       const double e = eps > 0 ? eps : 0.3 + 0.4 * data.uniform();
       auto d = synthetic::make_line_data(200, e, 0.3, 2.0, 0.2, 120, 60.0, data);
@@ -108,12 +195,13 @@ void synthetic_tables(int seeds) {
       p.a = 0.3;
       p.b = 2.0;
       return p;
-    });
+    }));
   }
 }
 
 #ifdef GLASSES_GROUND_REAL_DATA
-void real_tables(int seeds, double cell_fraction, testing::Source source) {
+void real_tables(int seeds, double cell_fraction, testing::Source source,
+                 std::vector<Summary>& out) {
   for (const char* name : {"kitti", "eth3d"}) {
     auto scene = testing::load_real_scene(name, 0.5, source);
     if (!scene) {
@@ -145,8 +233,9 @@ void real_tables(int seeds, double cell_fraction, testing::Source source) {
                   det.result().rotated ? "yes" : "no");
     std::printf("\n%s: detector line d = %.5f v %+.4f, reference d = %.5f v %+.4f\n", name,
                 det.result().a, det.result().b, ref.a, ref.b);
-    run(title, seeds, det.ground_threshold_px(), 0.2, 0.5,
-        [&](int) -> const Problem& { return p; });
+    const std::string data_name = std::string(name) + " " + testing::to_string(source);
+    out.push_back(run(title, data_name.c_str(), seeds, det.ground_threshold_px(), 0.2, 0.5,
+                      [&](int) -> const Problem& { return p; }));
   }
 }
 #endif
@@ -181,15 +270,18 @@ int main(int argc, char** argv) {
   }
   try {
     std::printf("## RANSAC ablation (means per call)\n");
-    glasses::ground::synthetic_tables(seeds);
+    std::vector<glasses::ground::Summary> summaries;
+    glasses::ground::synthetic_tables(seeds, summaries);
 #ifdef GLASSES_GROUND_REAL_DATA
     glasses::ground::real_tables(seeds, cell_fraction,
                                  model ? glasses::ground::testing::Source::kModel
-                                       : glasses::ground::testing::Source::kGroundTruth);
+                                       : glasses::ground::testing::Source::kGroundTruth,
+                                 summaries);
 #else
     (void)cell_fraction;
     (void)model;
 #endif
+    glasses::ground::print_summary(summaries);
   } catch (const glasses::Error& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 1;

@@ -4,6 +4,7 @@
 add_executable(test_feedback
   test_alloc.cpp
   test_audio.cpp
+  test_distance.cpp
   test_haptic_sender.cpp
   test_regions.cpp
   test_source_watch.cpp

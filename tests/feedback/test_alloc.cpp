@@ -39,6 +39,10 @@ TEST(Feedback, UpdateIsAllocationFreeWithoutSpeech) {
   m.labels = cv::Mat(240, 320, CV_8UC1, cv::Scalar(static_cast<int>(ground::Label::kGround)));
   m.depth_m = cv::Mat(240, 320, CV_32FC1, cv::Scalar(2.5f));
   m.labels(cv::Rect(120, 150, 80, 90)).setTo(static_cast<int>(ground::Label::kObstacle));
+  m.camera.focal_px = 246.8;  // the 45-degree rig: the centre distance is computed every frame
+  m.camera.cx = 159.5;
+  m.camera.cy = 119.5;
+  m.camera.tilt_rad = 0.7854;
   Feedback fb(FeedbackConfig{});
   int spoken = 0;
   for (int f = 0; f < 3; ++f) spoken += fb.update(m, 50.0 * f).speech.has_value() ? 1 : 0;
@@ -47,6 +51,7 @@ TEST(Feedback, UpdateIsAllocationFreeWithoutSpeech) {
   for (int f = 3; f < 50; ++f) {
     const Decision d = fb.update(m, 50.0 * f);
     ASSERT_TRUE(d.motors[kCentre]);
+    ASSERT_TRUE(d.center_distance_m.has_value());
     ASSERT_FALSE(d.speech.has_value());
   }
   EXPECT_EQ(g_allocations.load() - before, 0);

@@ -112,20 +112,28 @@ TEST(Regions, ConfigurableRegionsMayOverlap) {
   EXPECT_EQ(counts[kLeft].hazard, 5 * 15);  // columns 25..29 also in the left region
 }
 
-TEST(CentreDistance, MeanDepthOfCentreHazardPixelsWithDepth) {
+TEST(CentreDistance, LowQuantileOfCentreHazardPixelsWithDepth) {
   FeedbackConfig c = no_persistence();
   c.distance_min_pixels = 20;
   Feedback fb(c);
   ObstacleMap m = ground_map();
+  // A level camera with a long lens: the horizontal distance is the depth to within 0.02 %.
+  m.camera.focal_px = 1000;
+  m.camera.cx = 45;
+  m.camera.cy = 45;
+  m.camera.tilt_rad = 0;
   paint(m, {30, 40, 10, 10}, Label::kObstacle, 2.0f);
   paint(m, {40, 40, 10, 10}, Label::kObstacle, 4.0f);
-  paint(m, {50, 40, 10, 10}, Label::kObstacle, 0.0f);  // no depth: not in the mean
-  paint(m, {0, 40, 10, 10}, Label::kObstacle, 9.0f);   // left region: not the centre
+  paint(m, {50, 40, 10, 10}, Label::kObstacle, 0.0f);  // no depth: not counted
+  paint(m, {0, 40, 10, 10}, Label::kObstacle, 1.0f);   // left region: not the centre
   Decision d = fb.update(m, 0);
   ASSERT_TRUE(d.center_distance_m.has_value());
-  EXPECT_NEAR(*d.center_distance_m, 3.0, 1e-6);
+  EXPECT_NEAR(*d.center_distance_m, 2.0, 1e-3);  // the 5th percentile, not the mean (3 m)
+  ASSERT_TRUE(d.center_distance_frame_m.has_value());
+  EXPECT_NEAR(*d.center_distance_frame_m, 2.0, 1e-3);
   // Too few pixels with depth: no distance.
   ObstacleMap few = ground_map();
+  few.camera = m.camera;
   paint(few, {30, 40, 30, 10}, Label::kObstacle, 0.0f);
   paint(few, {30, 40, 19, 1}, Label::kObstacle, 2.0f);
   d = fb.update(few, 50);
@@ -198,6 +206,12 @@ TEST(FeedbackConfig, ValidateNamesKeyAndRange) {
   EXPECT_EQ(c.camera_lost_phrase, "Telecamera persa");
   EXPECT_EQ(c.set("speech.waiting", "Attendo la telecamera"), "");
   EXPECT_EQ(c.waiting_phrase, "Attendo la telecamera");
+  EXPECT_EQ(c.set("distance_percentile", "0.6"), "");
+  EXPECT_NE(c.validate().find("distance_percentile must be in (0, 0.5]"), std::string::npos);
+  c = {};
+  EXPECT_EQ(c.set("distance_filter_frames", "16"), "");
+  EXPECT_NE(c.validate().find("distance_filter_frames must be in 1..15"), std::string::npos);
+  c = {};
   EXPECT_EQ(c.set("speech.camera_back", "Telecamera di nuovo"), "");
   EXPECT_EQ(c.camera_back_phrase, "Telecamera di nuovo");
   for (std::string_view k : FeedbackConfig::keys()) {

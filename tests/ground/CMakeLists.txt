@@ -28,3 +28,13 @@ if(GLASSES_DEV AND TARGET opencv_imgcodecs)
     glasses_warnings)
   gtest_discover_tests(test_ground_real)
 endif()
+
+# rig_visibility: the ground range, hanging clearances and visible heights of the rig from the
+# geometry (docs/rig-geometry.md); a tool, not a test (the functions are tested in test_ground).
+if(TARGET glasses_calib AND TARGET CLI11::CLI11)
+  add_executable(rig_visibility rig_visibility.cpp)
+  target_compile_definitions(rig_visibility PRIVATE
+    GLASSES_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../..")
+  target_link_libraries(rig_visibility PRIVATE glasses_ground glasses_calib CLI11::CLI11
+    glasses_warnings)
+endif()

@@ -33,4 +33,54 @@ inline RansacConfig variant(int step, double threshold, double eps_min = 0.3, do
   return c;
 }
 
+/// The features the full estimator adds to standard RANSAC, each a switch of RansacConfig.
+enum class Feature { kDegeneracy, kPretest, kMsac, kEarlyExit, kWeightedSampling, kCount };
+inline constexpr int kFeatures = static_cast<int>(Feature::kCount);
+inline constexpr const char* kFeatureNames[kFeatures] = {"degeneracy check", "T(1,1) pre-test",
+                                                         "MSAC", "early exit", "weighted sampling"};
+
+inline void set_feature(RansacConfig& c, Feature f, bool on) {
+  switch (f) {
+    case Feature::kDegeneracy:
+      c.degeneracy_check = on;
+      break;
+    case Feature::kPretest:
+      c.pretest = on;
+      c.pretest_points = 1;
+      break;
+    case Feature::kMsac:
+      c.msac = on;
+      break;
+    case Feature::kEarlyExit:
+      c.early_exit = on;
+      break;
+    case Feature::kWeightedSampling:
+      c.weighted_sampling = on;
+      break;
+    case Feature::kCount:
+      break;
+  }
+}
+
+/// The fair baseline: standard adaptive RANSAC (inlier counting, termination from the best inlier
+/// ratio at confidence eta) with a least-squares refit of the inliers; none of the features above.
+/// `cap` bounds the hypotheses of every configuration alike.
+inline RansacConfig baseline(double threshold, int cap, double eta = 0.99) {
+  RansacConfig c;
+  c.threshold = threshold;
+  c.confidence = eta;
+  c.max_hypotheses = cap;
+  c.adaptive = true;
+  c.refine = true;
+  for (int f = 0; f < kFeatures; ++f) set_feature(c, static_cast<Feature>(f), false);
+  return c;
+}
+
+/// The full estimator as the detector runs it (every feature on), with the same cap.
+inline RansacConfig full(double threshold, int cap, double eta = 0.99) {
+  RansacConfig c = baseline(threshold, cap, eta);
+  for (int f = 0; f < kFeatures; ++f) set_feature(c, static_cast<Feature>(f), true);
+  return c;
+}
+
 }  // namespace glasses::ground::testing

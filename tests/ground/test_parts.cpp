@@ -33,6 +33,55 @@ TEST(Geometry, NominalLineMatchesRenderedGroundAndInverts) {
   EXPECT_FALSE(plane_from_line({0.0, 3}, g, h, t));
 }
 
+// The visibility limits (docs/rig-geometry.md) against the ray-cast renderer: a hanging panel whose
+// underside is at a given height changes the frame only up to the predicted far limit, a standing
+// box of that height only from the predicted near limit on.
+TEST(Geometry, VisibleDistancesMatchTheRenderer) {
+  CameraGeometry g = synthetic::glasses_geometry();
+  cv::Mat empty, with_object;
+  for (double tilt_deg : {30.0, 45.0}) {
+    g.tilt_rad = tilt_deg * std::numbers::pi / 180.0;
+    synthetic::render(g, synthetic::Scene{}, empty);
+    auto changes_frame = [&](double distance, double bottom, double top) {
+      synthetic::Scene scene;
+      scene.boxes.push_back({-0.3, 0.3, distance, distance * 1.02, bottom, top});
+      synthetic::render(g, scene, with_object);
+      return cv::countNonZero(empty != with_object) > 0;
+    };
+    for (double height : {0.3, 1.0, 1.4}) {
+      const DistanceRange range = visible_distances(g, height, 0, g.height - 1);
+      ASSERT_FALSE(range.empty()) << tilt_deg << " " << height;
+      ASSERT_TRUE(std::isfinite(range.far_m));
+      const double far = range.far_m, near = range.near_m;
+      EXPECT_TRUE(changes_frame(0.9 * far, height, 3.0)) << tilt_deg << " " << height;
+      EXPECT_FALSE(changes_frame(1.1 * far, height, 3.0)) << tilt_deg << " " << height;
+      EXPECT_TRUE(changes_frame(1.1 * near, 0.0, height)) << tilt_deg << " " << height;
+      EXPECT_FALSE(changes_frame(0.9 * near, 0.0, height)) << tilt_deg << " " << height;
+      // The band of heights at the far limit tops out at this height, at the near limit it starts
+      // there.
+      const HeightBand at_far = visible_heights(g, far, 0, g.height - 1);
+      ASSERT_TRUE(at_far.visible);
+      EXPECT_NEAR(at_far.highest_m, height, 1e-9);
+      EXPECT_LT(at_far.lowest_m, height);
+      const HeightBand at_near = visible_heights(g, near, 0, g.height - 1);
+      ASSERT_TRUE(at_near.visible);
+      EXPECT_NEAR(at_near.lowest_m, height, 1e-9);
+    }
+  }
+  // At and above the camera's height nothing is seen while the top row looks below the horizon.
+  g.tilt_rad = 45.0 * std::numbers::pi / 180.0;
+  EXPECT_TRUE(visible_distances(g, g.height_m + 0.2, 0, g.height - 1).empty());
+  EXPECT_TRUE(visible_distances(g, g.height_m, 0, g.height - 1).empty());
+  // Level camera: the upper half sees heights above the camera from some distance on.
+  g.tilt_rad = 0;
+  const DistanceRange above = visible_distances(g, g.height_m + 0.5, 0, g.height - 1);
+  EXPECT_NEAR(above.near_m, 0.5 * g.focal_px / g.cy, 1e-9);
+  EXPECT_TRUE(std::isinf(above.far_m));
+  // Ground beyond the far edge of the view: nothing visible.
+  g.tilt_rad = 45.0 * std::numbers::pi / 180.0;
+  EXPECT_FALSE(visible_heights(g, 10.0, 0, g.height - 1).visible);
+}
+
 TEST(Geometry, ValidateNamesTheBadField) {
   CameraGeometry g = synthetic::glasses_geometry();
   g.baseline_m = 0;

@@ -8,6 +8,7 @@
 #include <cstdio>
 
 #include "ablation.hpp"
+#include "glasses/ground/detector.hpp"
 #include "glasses/ground/robust.hpp"
 #include "glasses/ground/synthetic.hpp"
 #include "plane_model.hpp"
@@ -284,6 +285,79 @@ TEST(Estimator, GenericOverAThreePointPlaneModel) {
   EXPECT_NEAR((sgn * r.params.head<3>() - n).norm(), 0, 1e-9);
   EXPECT_NEAR(sgn * r.params[3], c, 1e-9);
   EXPECT_GE(r.inliers, 300);
+}
+
+// The ablation's baseline (tests/ground/ablation.hpp) must be standard adaptive RANSAC with a
+// least-squares refit: it stops much earlier on easy data than on hard data, below the cap, and the
+// refit lowers the line error; the full configuration is the detector's.
+TEST(AblationBaseline, AdaptiveTerminationStopsEarlierOnEasyData) {
+  constexpr int kCap = 1000, kSeeds = 100;
+  const RansacConfig cfg = testing::baseline(0.5, kCap);
+  EXPECT_FALSE(cfg.degeneracy_check || cfg.pretest || cfg.msac || cfg.early_exit ||
+               cfg.weighted_sampling);
+  LineModel model;
+  model.slope_min = 0.15;
+  model.slope_max = 0.6;
+  RobustEstimator<LineModel> est;
+  RansacResult<LineModel::Params> r;
+  double hypotheses[2] = {0, 0};
+  for (int hard = 0; hard < 2; ++hard) {
+    for (int seed = 0; seed < kSeeds; ++seed) {
+      Rng data_rng(7000 + seed);
+      auto data =
+          synthetic::make_line_data(200, hard ? 0.3 : 0.8, 0.3, 2.0, 0.2, 120, 60.0, data_rng);
+      Rng rng(seed + 1);
+      ASSERT_TRUE(est.estimate(model, data.points, cfg, rng, r));
+      // Stopped by the adaptive bound (the count reached it; it may have fallen below the count
+      // when a later hypothesis was better), not by the cap.
+      EXPECT_GE(r.stats.hypotheses, r.stats.hypothesis_limit);
+      EXPECT_LT(r.stats.hypothesis_limit, kCap);
+      hypotheses[hard] += r.stats.hypotheses;
+    }
+  }
+  // eps = 0.8: about 5 hypotheses (eta = 0.99, m = 2); eps = 0.3: about 49.
+  EXPECT_LT(hypotheses[0] / kSeeds, 10.0);
+  EXPECT_GT(hypotheses[1] / kSeeds, 30.0);
+  EXPECT_LT(hypotheses[0] * 4, hypotheses[1]);
+}
+
+TEST(AblationBaseline, LeastSquaresRefitLowersTheError) {
+  constexpr int kSeeds = 200;
+  LineModel model;
+  model.slope_min = 0.15;
+  model.slope_max = 0.6;
+  RobustEstimator<LineModel> est;
+  RansacResult<LineModel::Params> r;
+  const RansacConfig with_refit = testing::baseline(0.5, 200);
+  RansacConfig without_refit = with_refit;
+  without_refit.refine = false;
+  double error[2] = {0, 0};
+  for (int seed = 0; seed < kSeeds; ++seed) {
+    Rng data_rng(9000 + seed);
+    auto data = synthetic::make_line_data(200, 0.5, 0.3, 2.0, 0.2, 120, 60.0, data_rng);
+    for (int refit = 0; refit < 2; ++refit) {
+      Rng rng(seed + 1);  // the same hypotheses: only the refit differs
+      ASSERT_TRUE(est.estimate(model, data.points, refit ? with_refit : without_refit, rng, r));
+      error[refit] += synthetic::line_error(r.params[0], r.params[1], 0.3, 2.0, 120);
+    }
+  }
+  EXPECT_LT(error[1], 0.6 * error[0]) << "mean line error with refit " << error[1] / kSeeds
+                                      << " px, without " << error[0] / kSeeds << " px";
+}
+
+TEST(AblationBaseline, FullConfigurationIsTheDetectors) {
+  const RansacConfig full = testing::full(0.5, 300);
+  const RansacConfig detector = GroundConfig{}.ransac;
+  EXPECT_EQ(full.degeneracy_check, detector.degeneracy_check);
+  EXPECT_EQ(full.pretest, detector.pretest);
+  EXPECT_EQ(full.pretest_points, detector.pretest_points);
+  EXPECT_EQ(full.msac, detector.msac);
+  EXPECT_EQ(full.adaptive, detector.adaptive);
+  EXPECT_EQ(full.early_exit, detector.early_exit);
+  EXPECT_EQ(full.weighted_sampling, detector.weighted_sampling);
+  EXPECT_EQ(full.refine, detector.refine);
+  EXPECT_EQ(full.refine_iterations, detector.refine_iterations);
+  EXPECT_EQ(full.confidence, detector.confidence);
 }
 
 // Confidence actually reached: over 1000 seeds, with eta = 0.95 and the inlier ratio of the data,

@@ -27,6 +27,10 @@ if(TARGET glasses_sim_eval)
   target_link_libraries(evaluate_metrics_test PRIVATE glasses_sim_eval GTest::gtest_main
     glasses_warnings)
   gtest_discover_tests(evaluate_metrics_test)
+  add_executable(evaluate_distance_test evaluate_distance_test.cpp)
+  target_link_libraries(evaluate_distance_test PRIVATE glasses_sim_eval GTest::gtest_main
+    glasses_warnings)
+  gtest_discover_tests(evaluate_distance_test)
   if(TARGET glasses)
     add_executable(evaluate_test evaluate_test.cpp)
     target_compile_definitions(evaluate_test PRIVATE GLASSES_BIN="$<TARGET_FILE:glasses>"
@@ -35,5 +39,13 @@ if(TARGET glasses_sim_eval)
       nlohmann_json::nlohmann_json glasses_warnings)
     add_dependencies(evaluate_test glasses)
     gtest_discover_tests(evaluate_test PROPERTIES TIMEOUT 300)
+    # The `make test` subset of `make eval-sweep`: --sweep quick on 50 frames of each base walk.
+    add_executable(evaluate_sweep_test evaluate_sweep_test.cpp)
+    target_compile_definitions(evaluate_sweep_test PRIVATE GLASSES_BIN="$<TARGET_FILE:glasses>"
+      GLASSES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    target_link_libraries(evaluate_sweep_test PRIVATE GTest::gtest_main fmt::fmt
+      nlohmann_json::nlohmann_json glasses_warnings)
+    add_dependencies(evaluate_sweep_test glasses)
+    gtest_discover_tests(evaluate_sweep_test PROPERTIES TIMEOUT 120)
   endif()
 endif()

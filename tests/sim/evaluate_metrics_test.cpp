@@ -150,4 +150,123 @@ TEST(EvaluateMetrics, GroundLineErrorIsTheMeanOverTheAnalysedRows) {
   EXPECT_EQ(c.ground_nominal_frames, 1);
 }
 
+const glasses::eval::TargetResult* find_target(
+    const std::vector<glasses::eval::TargetResult>& targets, const std::string& name) {
+  for (const auto& t : targets)
+    if (t.name.find(name) != std::string::npos) return &t;
+  return nullptr;
+}
+
+TEST(EvaluateMetrics, MotorTimeInObstacleFreeStretchesAndCannotSeeAreCountedPerRegion) {
+  Fixture f;
+  ScenarioEvaluator e("t", f.geometry, 20, 200, f.config, 64);
+  // Truth in the centre for frames 100..119: frames 90..129 are not obstacle-free (160 are).
+  // Left motor on 30..59; centre on 95..125 (not free time); all three on 150..154; the ground
+  // line is the nominal fallback ("cannot see") in frames 150..169.
+  for (int i = 0; i < 200; ++i) {
+    const bool all = i >= 150 && i < 155;
+    f.ground.source = i >= 150 && i < 170 ? glasses::ground::LineSource::kNominal
+                                          : glasses::ground::LineSource::kFit;
+    f.step(e, i, {false, i >= 100 && i < 120, false},
+           {(i >= 30 && i < 60) || all, (i >= 95 && i < 126) || all, all});
+  }
+  const EvalCounts c = e.finish();
+  EXPECT_EQ(c.free_frames, 160);
+  EXPECT_EQ(c.free_motor_frames[0], 35);
+  EXPECT_EQ(c.free_motor_frames[1], 5);
+  EXPECT_EQ(c.free_motor_frames[2], 5);
+  EXPECT_EQ(c.free_any_motor_frames, 35);
+  EXPECT_EQ(c.free_all_motor_frames, 5);
+  EXPECT_EQ(c.false_alarms_free_region[0], 2);
+  EXPECT_EQ(c.false_alarms_free_region[1], 1);
+  EXPECT_EQ(c.false_alarms_free_region[2], 1);
+  EXPECT_EQ(c.cannot_see_frames, 20);
+  EXPECT_EQ(c.cannot_see_free_frames, 20);
+  EXPECT_EQ(c.cannot_see_all_motor_frames, 5);
+  EXPECT_EQ(c.free_walk_frames, 0);  // truth alarms: not a free walk
+  const auto none = glasses::eval::evaluate_targets(c, 0);
+  ASSERT_NE(find_target(none, "motor on, free walk"), nullptr);
+  EXPECT_FALSE(find_target(none, "motor on, free walk")->has_data);
+
+  // A free walk of 100 frames: the left motor on in 10 of them, the ground not seen in 6.
+  ScenarioEvaluator walk("walk", f.geometry, 20, 100, f.config, 64);
+  for (int i = 0; i < 100; ++i) {
+    f.ground.source =
+        i < 6 ? glasses::ground::LineSource::kNominal : glasses::ground::LineSource::kFit;
+    f.step(walk, i, {false, false, false}, {i >= 40 && i < 50, false, false});
+  }
+  EvalCounts w = walk.finish();
+  EXPECT_EQ(w.free_walk_frames, 100);
+  EXPECT_EQ(w.free_walk_motor_frames[0], 10);
+  EXPECT_EQ(w.free_walk_cannot_see_frames, 6);
+  w += c;
+  EXPECT_EQ(w.free_frames, 260);
+  EXPECT_EQ(w.free_motor_frames[0], 45);
+  const auto targets = glasses::eval::evaluate_targets(w, 0);
+  const auto* on = find_target(targets, "motor on, free walk");
+  ASSERT_NE(on, nullptr);
+  EXPECT_NEAR(on->value, 0.10, 1e-12);
+  EXPECT_FALSE(on->pass);
+  const auto* blind = find_target(targets, "cannot see");
+  ASSERT_NE(blind, nullptr);
+  EXPECT_NEAR(blind->value, 0.06, 1e-12);
+  EXPECT_FALSE(blind->pass);
+}
+
+TEST(EvaluateMetrics, VisibilityDistanceFollowsTheRigGeometry) {
+  Fixture f;
+  glasses::ground::CameraGeometry g = f.geometry;  // 1.5 m high, tilted 0.5 rad, cy 10, f 100
+  // Top analysed row 10 = the principal row: its ray is depressed by the tilt alone.
+  auto v = glasses::eval::visibility_distance(g, 10, 0.3);
+  EXPECT_NEAR(v.rows_m, 1.2 / std::tan(0.5), 1e-9);
+  EXPECT_NEAR(v.disparity_m, (8 * 100 * 0.06 - 1.2 * std::sin(0.5)) / std::cos(0.5), 1e-9);
+  EXPECT_NEAR(v.distance_m, v.rows_m, 1e-12);
+  // Row 15: 5 px below the axis.
+  v = glasses::eval::visibility_distance(g, 15, 0.0);
+  EXPECT_NEAR(v.rows_m, 1.5 / std::tan(0.5 + std::atan(0.05)), 1e-9);
+  // A point at or above the camera is never below the top row's ray.
+  EXPECT_EQ(glasses::eval::visibility_distance(g, 10, 1.5).distance_m, 0.0);
+  // A tiny baseline: the smallest disparity word (1/8 px) ends the range first.
+  g.baseline_m = 0.001;
+  v = glasses::eval::visibility_distance(g, 10, 0.3);
+  EXPECT_NEAR(v.distance_m, (0.8 - 1.2 * std::sin(0.5)) / std::cos(0.5), 1e-9);
+  EXPECT_LT(v.distance_m, v.rows_m);
+  // Reference points: the top of a low box, the lowest hazard point of a pole taller than the
+  // camera, a hanging object's bottom, a drop-off's edge.
+  EXPECT_EQ(glasses::eval::visibility_point_height(false, false, 0.3, 1.6, 0.1), 0.3);
+  EXPECT_EQ(glasses::eval::visibility_point_height(false, false, 2.5, 1.6, 0.1), 0.1);
+  EXPECT_EQ(glasses::eval::visibility_point_height(true, false, 1.0, 1.6, 0.1), 1.0);
+  EXPECT_EQ(glasses::eval::visibility_point_height(false, true, 0.3, 1.6, 0.1), 0.0);
+
+  // Through the evaluator: a 0.30 m box signalled at 1.8 m (analysed rows from 10: visible from
+  // 2.196 m -> 82 %) and a pole never signalled (0 %).
+  ScenarioEvaluator e("t", f.geometry, 20, 20, f.config, 64);
+  glasses::sim::ObjectTruth box;
+  box.id = 0, box.name = "box", box.kind = "box", box.height_m = 0.3, box.in_range = true;
+  box.region_pixels = {0, 40, 0};
+  glasses::sim::ObjectTruth pole = box;
+  pole.id = 1, pole.name = "pole", pole.kind = "pole", pole.height_m = 2.5;
+  pole.region_pixels = {40, 0, 0};
+  for (int i = 0; i < 10; ++i) {
+    box.distance_m = 2.0 - 0.1 * i;
+    pole.distance_m = 2.0 - 0.1 * i;
+    f.frame.truth.objects = {box, pole};
+    f.step(e, i, {true, true, false}, {false, i >= 2, false});
+  }
+  const EvalCounts c = e.finish();
+  ASSERT_EQ(c.warnings.size(), 2u);
+  EXPECT_NEAR(c.warnings[0].visibility_m, 1.2 / std::tan(0.5), 1e-9);
+  EXPECT_NEAR(c.warnings[0].signal_distance_m, 1.8, 1e-9);
+  EXPECT_NEAR(c.warnings[1].visibility_m, 1.4 / std::tan(0.5), 1e-9);
+  EXPECT_FALSE(c.warnings[1].signalled);
+  const auto targets = glasses::eval::evaluate_targets(c, 0);
+  const auto* at_90 = find_target(targets, "90 % of visibility");
+  ASSERT_NE(at_90, nullptr);
+  EXPECT_EQ(at_90->measured, "0 of 2");
+  EXPECT_FALSE(at_90->pass);
+  const auto* at_2m = find_target(targets, "signalled at >= 2 m");
+  ASSERT_NE(at_2m, nullptr);
+  EXPECT_EQ(at_2m->measured, "0 of 2");
+}
+
 }  // namespace

@@ -231,9 +231,9 @@ TEST(SimScene, LabelsAndHazardTruthOfASimpleScene) {
   EXPECT_TRUE(f.truth.region_alarm[2]);
   EXPECT_FALSE(f.truth.region_alarm[0]);
   ASSERT_TRUE(f.truth.centre_distance_m.has_value());
-  // Nearest centre hazard: the box's top front edge (z = 1.1, 0.5 m high), depth Z along the axis.
-  const double z_front = 1.1 * std::cos(g.tilt_rad) + (g.height_m - 0.5) * std::sin(g.tilt_rad);
-  EXPECT_NEAR(*f.truth.centre_distance_m, z_front, 0.03);
+  // Nearest centre hazard: the box's front face (z = 1.1) straight ahead, horizontally from the
+  // feet; along the tilted axis (the old definition) its nearest point is 1.56 m away.
+  EXPECT_NEAR(*f.truth.centre_distance_m, 1.1, 0.01);
   std::map<std::string, ObjectTruth> objects;
   for (const ObjectTruth& o : f.truth.objects) objects[o.name] = o;
   ASSERT_TRUE(objects.count("standing") && objects.count("pit") && objects.count("low"));
@@ -270,6 +270,23 @@ TEST(SimScene, CentreDistanceOfAFrontoParallelFace) {
   EXPECT_NEAR(*f.truth.centre_distance_m, 3.0, 1e-5);  // from the float disparity
   EXPECT_TRUE(f.truth.region_alarm[1]);
   EXPECT_NEAR(f.truth.region_hazard_fraction[1], 1.0, 1e-12);  // the face fills the region
+}
+
+TEST(SimScene, CentreDistanceIsHorizontalUnderPitchRollAndYaw) {
+  // A wall across the path (its face 1.35 m ahead), seen by the 45-degree rig with the head
+  // pitched, rolled and turned: the nearest point of the face is 1.35 m from the feet whatever the
+  // head does, while its depth along the axis changes.
+  for (const char* head : {"", ", pitch_deg: -8", ", roll_deg: 6", ", yaw_amplitude_deg: 10"}) {
+    Renderer r(
+        still("objects:\n"
+              "  - {kind: wall, from: [-3, 1.4], to: [3, 1.4], height_m: 2, thickness_m: 0.1}\n",
+              head));
+    SimFrame f;
+    r.render(2, f);
+    ASSERT_TRUE(f.truth.centre_distance_m.has_value()) << head;
+    EXPECT_NEAR(*f.truth.centre_distance_m, 1.35, 0.01) << head;
+    EXPECT_NEAR(f.truth.camera_height_m, 1.6, 1e-9);
+  }
 }
 
 TEST(SimScene, SkyIsFar) {

@@ -57,6 +57,12 @@ std::string FeedbackConfig::validate() const {
   if (distance_min_pixels < 1) {
     return fmt::format("distance_min_pixels must be >= 1, not {}", distance_min_pixels);
   }
+  if (!(distance_percentile > 0.0 && distance_percentile <= 0.5)) {
+    return fmt::format("distance_percentile must be in (0, 0.5], not {}", distance_percentile);
+  }
+  if (distance_filter_frames < 1 || distance_filter_frames > 15) {
+    return fmt::format("distance_filter_frames must be in 1..15, not {}", distance_filter_frames);
+  }
   if (count_placeholders(phrase) != 1) {
     return fmt::format("speech.phrase must contain exactly one {{}}, not \"{}\"", phrase);
   }
@@ -76,8 +82,8 @@ std::string FeedbackConfig::validate() const {
   return {};
 }
 
-const std::array<std::string_view, 19>& FeedbackConfig::keys() {
-  static const std::array<std::string_view, 19> k = {"region.left",
+const std::array<std::string_view, 21>& FeedbackConfig::keys() {
+  static const std::array<std::string_view, 21> k = {"region.left",
                                                      "region.centre",
                                                      "region.right",
                                                      "alarm_fraction",
@@ -95,7 +101,9 @@ const std::array<std::string_view, 19>& FeedbackConfig::keys() {
                                                      "speech.waiting",
                                                      "speech.camera_lost",
                                                      "speech.camera_back",
-                                                     "speech.nominal_calibration"};
+                                                     "speech.nominal_calibration",
+                                                     "distance_percentile",
+                                                     "distance_filter_frames"};
   return k;
 }
 
@@ -132,9 +140,13 @@ std::string FeedbackConfig::set(std::string_view key, std::string_view value) {
     } else {
       return bad("true or false");
     }
+  } else if (key == "distance_percentile") {
+    if (!parse_double(value, d)) return bad("a number");
+    distance_percentile = d;
   } else if (key == "on_frames" || key == "off_frames" || key == "distance_min_pixels" ||
-             key == "persistence_frames") {
+             key == "persistence_frames" || key == "distance_filter_frames") {
     if (!parse_int(value, n)) return bad("an integer");
+    if (key == "distance_filter_frames") distance_filter_frames = n;
     if (key == "on_frames") on_frames = n;
     if (key == "off_frames") off_frames = n;
     if (key == "distance_min_pixels") distance_min_pixels = n;

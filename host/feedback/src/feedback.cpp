@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "glasses/stereo/error.hpp"
 
@@ -48,15 +49,84 @@ void count_regions(const FeedbackConfig& config, const ground::ObstacleMap& map,
         ++c.analysed;
         if (v == obstacle || (count_dropoff && v == dropoff)) {
           ++c.hazard;
-          if (z != nullptr && z[x] > 0.0f && std::isfinite(z[x])) {
-            ++c.with_depth;
-            c.depth_sum += z[x];
-          }
+          if (z != nullptr && z[x] > 0.0f && std::isfinite(z[x])) ++c.with_depth;
         }
       }
     }
     out[i] = c;
   }
+}
+
+bool centre_hazard_distances(const FeedbackConfig& config, const ground::ObstacleMap& map,
+                             std::vector<float>& out) {
+  out.clear();
+  const cv::Mat& labels = map.labels;
+  const cv::Mat& depth = map.depth_m;
+  const ground::CameraGeometry& cam = map.camera;
+  if (depth.empty() || !(cam.focal_px > 0) || labels.type() != CV_8UC1 ||
+      depth.type() != CV_32FC1 || depth.size() != labels.size()) {
+    return false;
+  }
+  const auto obstacle = static_cast<std::uint8_t>(ground::Label::kObstacle);
+  const auto dropoff = static_cast<std::uint8_t>(ground::Label::kDropOff);
+  const bool count_dropoff = config.dropoff_is_obstacle;
+  const Region& r = config.regions[kCentre];
+  const int x0 = scale(r.x0, labels.cols), x1 = scale(r.x1, labels.cols);
+  const int y0 = scale(r.y0, labels.rows), y1 = scale(r.y1, labels.rows);
+  const double inv_f = 1.0 / cam.focal_px;
+  const double cos_t = std::cos(cam.tilt_rad), sin_t = std::sin(cam.tilt_rad);
+  for (int y = y0; y < y1; ++y) {
+    const std::uint8_t* l = labels.ptr<std::uint8_t>(y);
+    const float* z = depth.ptr<float>(y);
+    // Per unit depth: forward = cos(tilt) - (v - cy) sin(tilt) / f, lateral = (u - cx) / f.
+    const auto forward = static_cast<float>(cos_t - (y - cam.cy) * inv_f * sin_t);
+    const float forward2 = forward * forward;
+    for (int x = x0; x < x1; ++x) {
+      const std::uint8_t v = l[x];
+      if (v != obstacle && !(count_dropoff && v == dropoff)) continue;
+      const float zx = z[x];
+      if (!(zx > 0.0f) || !std::isfinite(zx)) continue;
+      const auto lateral = static_cast<float>((x - cam.cx) * inv_f);
+      out.push_back(zx * std::sqrt(lateral * lateral + forward2));
+    }
+  }
+  return true;
+}
+
+double low_quantile(std::vector<float>& values, double q) {
+  if (values.empty()) return std::numeric_limits<double>::quiet_NaN();
+  const auto n = values.size();
+  const auto k =
+      std::min(n - 1, static_cast<std::size_t>(std::floor(q * static_cast<double>(n - 1))));
+  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(k), values.end());
+  return values[k];
+}
+
+DistanceFilter::DistanceFilter(int frames) : frames_(std::clamp(frames, 1, kMaxFrames)) {}
+
+void DistanceFilter::reset() {
+  count_ = 0;
+  next_ = 0;
+}
+
+std::optional<double> DistanceFilter::update(std::optional<double> distance_m) {
+  ++frame_;
+  if (!distance_m) return std::nullopt;
+  value_[static_cast<std::size_t>(next_)] = *distance_m;
+  when_[static_cast<std::size_t>(next_)] = frame_;
+  next_ = (next_ + 1) % kMaxFrames;
+  count_ = std::min(count_ + 1, kMaxFrames);
+  // The entries of the last frames_ frames, newest first.
+  std::array<double, kMaxFrames> window{};
+  int n = 0;
+  for (int i = 0; i < count_; ++i) {
+    const auto slot = static_cast<std::size_t>((next_ - 1 - i + kMaxFrames) % kMaxFrames);
+    if (when_[slot] <= frame_ - frames_) break;
+    window[static_cast<std::size_t>(n++)] = value_[slot];
+  }
+  std::sort(window.begin(), window.begin() + n);
+  const auto mid = static_cast<std::size_t>(n / 2);
+  return n % 2 == 1 ? window[mid] : 0.5 * (window[mid - 1] + window[mid]);
 }
 
 bool Persistence::update(bool alarm) {
@@ -86,7 +156,8 @@ Feedback::Feedback(const FeedbackConfig& config)
       persistence_{Persistence(config.on_frames, config.off_frames),
                    Persistence(config.on_frames, config.off_frames),
                    Persistence(config.on_frames, config.off_frames)},
-      speech_(config) {}
+      speech_(config),
+      distance_filter_(config.distance_filter_frames) {}
 
 Decision Feedback::update(const ground::ObstacleMap& map, double t_ms) {
   count_regions(config_, map, counts_);
@@ -96,10 +167,20 @@ Decision Feedback::update(const ground::ObstacleMap& map, double t_ms) {
     d.raw_alarm[i] = counts_[i].analysed > 0 && d.fraction[i] > config_.alarm_fraction;
     d.motors[i] = persistence_[i].update(d.raw_alarm[i]);
   }
-  const RegionCounts& c = counts_[kCentre];
-  if (c.with_depth >= config_.distance_min_pixels) {
-    d.center_distance_m = c.depth_sum / c.with_depth;
+  // Room for every pixel of the centre region: allocates on the first frame of a size only.
+  const Region& r = config_.regions[kCentre];
+  const auto region_pixels =
+      static_cast<std::size_t>(scale(r.x1, map.labels.cols) - scale(r.x0, map.labels.cols)) *
+      static_cast<std::size_t>(scale(r.y1, map.labels.rows) - scale(r.y0, map.labels.rows));
+  if (distances_.capacity() < region_pixels) distances_.reserve(region_pixels);
+  if (centre_hazard_distances(config_, map, distances_) &&
+      static_cast<int>(distances_.size()) >= config_.distance_min_pixels) {
+    d.center_distance_frame_m = low_quantile(distances_, config_.distance_percentile);
   }
+  // The filter starts afresh with each centre-alarm episode (the speech policy's episodes), so a
+  // new obstacle's first message is not pulled towards the last one's distance.
+  if (speech_.episode_starts(d.motors[kCentre], t_ms)) distance_filter_.reset();
+  d.center_distance_m = distance_filter_.update(d.center_distance_frame_m);
   d.speech = speech_.update(d.motors[kCentre], d.center_distance_m, t_ms);
   return d;
 }
@@ -107,6 +188,7 @@ Decision Feedback::update(const ground::ObstacleMap& map, double t_ms) {
 void Feedback::reset() {
   for (Persistence& p : persistence_) p.reset();
   speech_.reset();
+  distance_filter_.reset();
 }
 
 }  // namespace glasses::feedback

@@ -43,7 +43,7 @@ std::optional<std::string> SpeechPolicy::update(bool centre_alarm, std::optional
                                                 double t_ms) {
   if (!centre_alarm) return std::nullopt;
   // A centre alarm after a long enough quiet spell is a new obstacle.
-  if (!alarm_seen_ || t_ms - last_alarm_ms_ >= rearm_ms_) new_episode_ = true;
+  if (episode_starts(centre_alarm, t_ms)) new_episode_ = true;
   alarm_seen_ = true;
   last_alarm_ms_ = t_ms;
   if (!distance_m) return std::nullopt;  // the episode's first message waits for a distance

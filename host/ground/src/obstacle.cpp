@@ -101,6 +101,11 @@ void ObstacleMapper::build(const cv::Mat& disp, int region_top, const GroundLine
   map.labels.create(h, w, CV_8UC1);
   region_top = std::clamp(region_top, 0, h);
   map.region_top = region_top;
+  map.camera = geometry_;
+  map.camera.height_m = height_m;
+  double line_height_m = 0, line_tilt_rad = 0;
+  if (plane_from_line(line, geometry_, line_height_m, line_tilt_rad))
+    map.camera.tilt_rad = line_tilt_rad;
 
   // Per-row thresholds. A pixel with disparity d on row v, where the ground has disparity g, lies
   // on the viewing ray at g / d of the distance to the ground point, i.e. H = h (1 - g / d) above

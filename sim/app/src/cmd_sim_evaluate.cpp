@@ -20,7 +20,9 @@
 
 #include "aid.hpp"
 #include "glasses/eval/aid_eval.hpp"
+#include "glasses/eval/sweep.hpp"
 #include "glasses/feedback/audio.hpp"
+#include "glasses/sim/scenario.hpp"
 #include "glasses/sim/scene.hpp"
 #include "glasses/stereo/error.hpp"
 #include "run_config.hpp"
@@ -38,6 +40,7 @@ double seconds_since(Clock::time_point t0) {
 struct EvaluateArgs {
   std::vector<std::string> scenarios;
   std::string engine = "fast", config, json, log, video, audio = "none";
+  std::string sweep, rig_calibration;
   int threads = 1;
   int max_frames = 0;
   bool fail_on_miss = false;
@@ -145,10 +148,12 @@ class TextOut {
 };
 
 eval::ScenarioResult evaluate_scenario(const EvaluateArgs& a, const RunConfig& config,
-                                       const std::string& file, std::ofstream* log, VideoOut* video,
+                                       std::shared_ptr<const sim::Scenario> scenario,
+                                       std::ofstream* log, VideoOut* video,
                                        feedback::AudioOutput* audio) {
   const auto t_start = Clock::now();
-  sim::Renderer renderer(sim::load_scenario(file));
+  const std::string file = scenario->path.empty() ? scenario->name : scenario->path;
+  sim::Renderer renderer(std::move(scenario));
   const bool truth_words = a.engine == "truth";
   AidOptions options;
   options.engine = a.engine;
@@ -165,8 +170,10 @@ eval::ScenarioResult evaluate_scenario(const EvaluateArgs& a, const RunConfig& c
   }
   int count = renderer.frame_count();
   if (a.max_frames > 0) count = std::min(count, a.max_frames);
+  eval::EvalOptions eval_options;
+  eval_options.obstacle_tolerance_m = config.ground.obstacle.obstacle_tolerance_m;
   eval::ScenarioEvaluator evaluator(renderer.name(), aid.geometry(), renderer.fps(), count,
-                                    config.feedback, config.stereo.disparities);
+                                    config.feedback, config.stereo.disparities, eval_options);
   eval::ScenarioResult result;
   result.name = renderer.name();
   double aid_s = 0;
@@ -206,8 +213,27 @@ int run_evaluate(const EvaluateArgs& a) {
   if (a.threads < 1) throw Error(fmt::format("--threads must be >= 1, not {}", a.threads));
   if (a.max_frames < 0) throw Error(fmt::format("--max-frames must be >= 0, not {}", a.max_frames));
   const bool per_frame_outputs = !a.log.empty() || !a.video.empty() || a.audio != "none";
-  if (per_frame_outputs && a.scenarios.size() != 1) {
-    throw Error("--log, --video and --audio need exactly one --scenario");
+  if (per_frame_outputs && (a.scenarios.size() != 1 || !a.sweep.empty())) {
+    throw Error("--log, --video and --audio need exactly one --scenario and no --sweep");
+  }
+  // The walks: the scenario files, or with --sweep each of them over the grid.
+  std::vector<std::shared_ptr<const sim::Scenario>> bases;
+  for (const std::string& file : a.scenarios) {
+    std::shared_ptr<const sim::Scenario> s = sim::load_scenario(file);
+    if (!a.rig_calibration.empty()) {
+      auto with_rig = std::make_shared<sim::Scenario>(*s);
+      eval::use_rig_calibration(*with_rig, a.rig_calibration);
+      s = std::move(with_rig);
+    }
+    bases.push_back(std::move(s));
+  }
+  std::vector<eval::SweepWalk> sweep;
+  if (!a.sweep.empty()) sweep = eval::make_sweep(bases, eval::parse_sweep_grid(a.sweep));
+  std::vector<std::shared_ptr<const sim::Scenario>> walks;
+  if (sweep.empty()) {
+    walks = bases;
+  } else {
+    for (const eval::SweepWalk& w : sweep) walks.push_back(w.scenario);
   }
   std::optional<TextOut> log;
   if (!a.log.empty()) log.emplace(a.log, "--log");
@@ -219,15 +245,24 @@ int run_evaluate(const EvaluateArgs& a) {
   const auto t_start = Clock::now();
   std::vector<eval::ScenarioResult> results;
   eval::EvalCounts all;
-  for (const std::string& file : a.scenarios) {
-    results.push_back(evaluate_scenario(a, config, file, log ? &log->stream() : nullptr,
+  for (std::size_t i = 0; i < walks.size(); ++i) {
+    results.push_back(evaluate_scenario(a, config, walks[i], log ? &log->stream() : nullptr,
                                         video ? &*video : nullptr, audio.get()));
     all += results.back().counts;
+    if (!sweep.empty()) {
+      std::fprintf(stderr, "sweep: %zu of %zu walks (%s), %.0f s\n", i + 1, walks.size(),
+                   results.back().name.c_str(), seconds_since(t_start));
+    }
   }
   const double wall_s = seconds_since(t_start);
   const double per_1200 = all.frames > 0 ? wall_s * 1200.0 / static_cast<double>(all.frames) : 0;
   const std::vector<eval::TargetResult> targets = eval::evaluate_targets(all, per_1200);
-  eval::print_summary(stdout, results, all, targets);
+  if (sweep.empty()) {
+    eval::print_summary(stdout, results, all, targets);
+  } else {
+    eval::print_sweep_table(stdout, sweep, results);
+    eval::print_summary(stdout, {}, all, targets);
+  }
   double render_s = 0, aid_s = 0;
   for (const auto& r : results) render_s += r.render_s, aid_s += r.aid_s;
   const double frames = std::max<double>(1.0, static_cast<double>(all.frames));
@@ -248,7 +283,8 @@ int run_evaluate(const EvaluateArgs& a) {
   if (video) video->finish();
   if (!a.json.empty()) {
     TextOut json(a.json, "--json");
-    json.stream() << eval::summary_json(results, all, targets, a.engine);
+    json.stream() << (sweep.empty() ? eval::summary_json(results, all, targets, a.engine)
+                                    : eval::sweep_json(sweep, results, all, targets, a.engine));
     json.finish();
   }
   if (a.fail_on_miss) {
@@ -279,6 +315,12 @@ void add_sim_evaluate(CLI::App& sim, CommandRunner& run) {
       ->capture_default_str();
   cmd->add_option("--max-frames", args->max_frames,
                   "evaluate at most this many frames of each scenario (0 = all)");
+  cmd->add_option("--sweep", args->sweep,
+                  "re-render every --scenario over the sweep grid: quick (3 points) or full "
+                  "(docs/simulator.md, \"Sweep\")");
+  cmd->add_option("--rig-calibration", args->rig_calibration,
+                  "render every scenario with this rectified calibration's rig (e.g. "
+                  "host/calib/default/glasses-752x480.yaml)");
   cmd->add_flag("--fail-on-miss", args->fail_on_miss, "exit 1 when a target is missed");
   cmd->callback([args, &run] { run = [args] { return run_evaluate(*args); }; });
 }

@@ -121,20 +121,64 @@ EvalCounts& EvalCounts::operator+=(const EvalCounts& o) {
   standing_020_1to3 += o.standing_020_1to3;
   standing_010_1to3 += o.standing_010_1to3;
   hanging_150 += o.hanging_150;
+  pole_1to3 += o.pole_1to3;
   turn_ons += o.turn_ons;
   false_alarms += o.false_alarms;
   false_alarms_free += o.false_alarms_free;
   free_seconds += o.free_seconds;
+  free_frames += o.free_frames;
+  for (std::size_t i = 0; i < 3; ++i) {
+    free_motor_frames[i] += o.free_motor_frames[i];
+    false_alarms_free_region[i] += o.false_alarms_free_region[i];
+  }
+  free_any_motor_frames += o.free_any_motor_frames;
+  free_all_motor_frames += o.free_all_motor_frames;
+  cannot_see_frames += o.cannot_see_frames;
+  cannot_see_free_frames += o.cannot_see_free_frames;
+  cannot_see_all_motor_frames += o.cannot_see_all_motor_frames;
+  ground_previous_frames += o.ground_previous_frames;
+  free_walk_frames += o.free_walk_frames;
+  for (std::size_t i = 0; i < 3; ++i) free_walk_motor_frames[i] += o.free_walk_motor_frames[i];
+  free_walk_cannot_see_frames += o.free_walk_cannot_see_frames;
   false_alarms_free_walk += o.false_alarms_free_walk;
   free_walk_seconds += o.free_walk_seconds;
   warnings.insert(warnings.end(), o.warnings.begin(), o.warnings.end());
   ground_error_px.insert(ground_error_px.end(), o.ground_error_px.begin(), o.ground_error_px.end());
   ground_nominal_frames += o.ground_nominal_frames;
   speech.insert(speech.end(), o.speech.begin(), o.speech.end());
+  distance_error_m.insert(distance_error_m.end(), o.distance_error_m.begin(),
+                          o.distance_error_m.end());
+  distance_without_truth += o.distance_without_truth;
   disparity_truth += o.disparity_truth;
   disparity_valid += o.disparity_valid;
   disparity_bad1 += o.disparity_bad1;
   return *this;
+}
+
+Visibility visibility_distance(const ground::CameraGeometry& g, int top_row,
+                               double point_height_m) {
+  Visibility out;
+  const double drop = g.height_m - point_height_m;  // the point below the camera
+  if (!(drop > 0) || !(g.focal_px > 0)) return out;
+  // Depression of the top analysed row's ray below the horizontal (rays pass through integer
+  // pixel coordinates, as the renderer draws them).
+  const double depression = g.tilt_rad + std::atan((top_row - g.cy) / g.focal_px);
+  constexpr double kFar = 1e6;
+  out.rows_m = depression > 1e-9 ? drop / std::tan(depression) : kFar;
+  // Depth along the optical axis of the point at horizontal distance D: D cos(tilt) + drop
+  // sin(tilt); disparity f B / Z >= 1/8 px (stereo::kSubpixelScale) up to Z = 8 f B.
+  const double z_max = stereo::kSubpixelScale * g.focal_px * g.baseline_m;
+  const double c = std::cos(g.tilt_rad);
+  out.disparity_m = c > 1e-9 ? std::max(0.0, (z_max - drop * std::sin(g.tilt_rad)) / c) : kFar;
+  out.distance_m = std::min(out.rows_m, out.disparity_m);
+  return out;
+}
+
+double visibility_point_height(bool hanging, bool dropoff, double height_m, double camera_height_m,
+                               double obstacle_tolerance_m) {
+  if (dropoff) return 0.0;
+  if (hanging) return height_m;
+  return height_m < camera_height_m ? height_m : obstacle_tolerance_m;
 }
 
 ScenarioEvaluator::ScenarioEvaluator(std::string name, const ground::CameraGeometry& geometry,
@@ -144,6 +188,7 @@ ScenarioEvaluator::ScenarioEvaluator(std::string name, const ground::CameraGeome
     : name_(std::move(name)),
       cx_(geometry.cx),
       cy_(geometry.cy),
+      geometry_(geometry),
       fps_(fps),
       feedback_(feedback),
       speech_policy_(feedback),
@@ -152,7 +197,9 @@ ScenarioEvaluator::ScenarioEvaluator(std::string name, const ground::CameraGeome
   const auto n = static_cast<std::size_t>(std::max(frame_count, 0));
   truth_bits_.reserve(n);
   motor_bits_.reserve(n);
+  cannot_see_.reserve(n);
   counts_.ground_error_px.reserve(n);
+  counts_.distance_error_m.reserve(n);
   tracks_.reserve(64);
   overlap_.reserve(64);
 }
@@ -247,6 +294,20 @@ void ScenarioEvaluator::add(const sim::SimFrame& frame, const cv::Mat& words,
       w.entry_t_s = t.t_s;
       w.entry_distance_m = o.distance_m;
       w.closest_m = o.distance_m;
+      // The analysed rows: the ground stage's region and the feedback regions' top.
+      int top = region_top;
+      const int rows = frame.labels.rows > 0 ? frame.labels.rows : geometry_.height;
+      int regions_top = rows;
+      for (const feedback::Region& r : feedback_.regions)
+        regions_top = std::min(regions_top, static_cast<int>(r.y0 * rows));
+      top = std::max(top, regions_top);
+      const Visibility vis = visibility_distance(
+          geometry_, top,
+          visibility_point_height(o.hanging, o.dropoff, o.height_m, geometry_.height_m,
+                                  options_.obstacle_tolerance_m));
+      w.visibility_m = vis.distance_m;
+      w.visibility_rows_m = vis.rows_m;
+      w.visibility_disparity_m = vis.disparity_m;
     }
     if (!track.warning.signalled) {
       for (std::size_t i = 0; i < 3; ++i) {
@@ -279,18 +340,33 @@ void ScenarioEvaluator::add(const sim::SimFrame& frame, const cv::Mat& words,
       if (near_1_3 && o.height_m >= 0.20 - 1e-9) counts_.standing_020_1to3.add(detected);
       if (near_1_3 && o.height_m >= 0.10 - 1e-9 && o.height_m < 0.20 - 1e-9)
         counts_.standing_010_1to3.add(detected);
+      if (near_1_3 && o.kind == "pole") counts_.pole_1to3.add(detected);
     }
   }
 
   // Ground line (roll-compensated frame), only when the detector fitted or reused a line.
+  cannot_see_.push_back(ground.source == ground::LineSource::kNominal ? 1 : 0);
   if (ground.source == ground::LineSource::kNominal) {
     ++counts_.ground_nominal_frames;
+    ++counts_.cannot_see_frames;
+    if (motor_bits == 7) ++counts_.cannot_see_all_motor_frames;
   } else {
+    if (ground.source == ground::LineSource::kPrevious) ++counts_.ground_previous_frames;
     const double da = ground.a - t.ground_a, db = ground.b - t.ground_b;
     double sum = 0;
     int rows = 0;
     for (int v = region_top; v < map.labels.rows; ++v, ++rows) sum += std::abs(da * v + db);
     if (rows > 0) counts_.ground_error_px.push_back(sum / rows);
+  }
+
+  // Logged centre distance against the true horizontal one, while the centre motor is on.
+  if (decision.motors[1] && decision.center_distance_m) {
+    if (t.centre_distance_m) {
+      counts_.distance_error_m.push_back(
+          std::abs(*decision.center_distance_m - *t.centre_distance_m));
+    } else {
+      ++counts_.distance_without_truth;
+    }
   }
 
   // Speech: the spoken distance against the truth; a new centre-alarm episode starts after
@@ -308,6 +384,11 @@ void ScenarioEvaluator::add(const sim::SimFrame& frame, const cv::Mat& words,
     m.measured_m = *decision.center_distance_m;
     m.spoken_m = speech_policy_.spoken_value(m.measured_m);
     m.truth_m = t.centre_distance_m;
+    if (m.truth_m) {
+      const double half = 0.5 * feedback_.speech_resolution_m + 1e-9;
+      m.within_rounding = std::abs(m.spoken_m - *m.truth_m) <= half ||
+                          (m.spoken_m <= feedback_.speech_resolution_m + 1e-9 && *m.truth_m < half);
+    }
     m.repeat = have_message_;
     m.noise_repeat = m.repeat && m.truth_m && last_message_truth_ &&
                      std::abs(*m.truth_m - *last_message_truth_) < 0.5 * feedback_.speech_change_m;
@@ -343,18 +424,28 @@ EvalCounts ScenarioEvaluator::finish() {
     free_frames += free ? 1 : 0;
     const std::uint8_t now = motor_bits_[static_cast<std::size_t>(k)];
     const std::uint8_t before = k > 0 ? motor_bits_[static_cast<std::size_t>(k) - 1] : 0;
+    if (free) {
+      for (std::size_t i = 0; i < 3; ++i) out.free_motor_frames[i] += (now >> i) & 1u;
+      out.free_any_motor_frames += now != 0 ? 1 : 0;
+      out.free_all_motor_frames += now == 7 ? 1 : 0;
+      out.cannot_see_free_frames += cannot_see_[static_cast<std::size_t>(k)];
+    }
     for (std::size_t i = 0; i < 3; ++i) {
       if (((now >> i) & 1u) == 0 || ((before >> i) & 1u) != 0) continue;
       ++out.turn_ons;
       if (truth_in(k, i)) continue;
       ++out.false_alarms;
-      if (free) ++out.false_alarms_free;
+      if (free) ++out.false_alarms_free, ++out.false_alarms_free_region[i];
     }
   }
+  out.free_frames = free_frames;
   out.free_seconds = fps_ > 0 ? static_cast<double>(free_frames) / fps_ : 0;
   if (n > 0 && prefix[static_cast<std::size_t>(n)][3] == 0) {
     out.false_alarms_free_walk = out.false_alarms;
     out.free_walk_seconds = out.seconds;
+    out.free_walk_frames = n;
+    out.free_walk_motor_frames = out.free_motor_frames;
+    out.free_walk_cannot_see_frames = out.cannot_see_frames;
   }
   for (const Track& t : tracks_)
     if (t.seen) out.warnings.push_back(t.warning);
@@ -386,6 +477,49 @@ WarningStats warning_stats(const EvalCounts& c, double before_m) {
 double false_alarms_per_minute(const EvalCounts& c) {
   return c.free_seconds > 0 ? static_cast<double>(c.false_alarms_free) / (c.free_seconds / 60.0)
                             : kNaN;
+}
+
+double share(long part, long whole) {
+  return whole > 0 ? static_cast<double>(part) / static_cast<double>(whole) : kNaN;
+}
+
+/// Warning distance against the rig's visibility distance, over the tracked objects.
+struct VisibilityStats {
+  std::vector<double> ratios;  ///< signal distance / visibility (0: never signalled)
+  long at_90 = 0;              ///< ratio >= 0.9
+  long tall_population = 0;    ///< standing >= 0.20 m
+  long tall_at_2m = 0;         ///< of those, first signalled at >= 2 m
+};
+
+double visibility_ratio(const Warning& w) {
+  if (!(w.visibility_m > 0)) return kNaN;
+  return w.signalled ? w.signal_distance_m / w.visibility_m : 0.0;
+}
+
+VisibilityStats visibility_stats(const EvalCounts& c) {
+  VisibilityStats s;
+  for (const Warning& w : c.warnings) {
+    const double r = visibility_ratio(w);
+    if (!std::isnan(r)) {
+      s.ratios.push_back(r);
+      s.at_90 += r >= 0.9 - 1e-9 ? 1 : 0;
+    }
+    if (!w.hanging && !w.dropoff && w.height_m >= 0.20 - 1e-9) {
+      ++s.tall_population;
+      s.tall_at_2m += w.signalled && w.signal_distance_m >= 2.0 - 1e-9 ? 1 : 0;
+    }
+  }
+  return s;
+}
+
+/// The worst region's share of obstacle-free time with its motor on.
+double worst_free_motor_share(const std::array<long, 3>& motor_frames, long frames) {
+  double worst = kNaN;
+  for (long m : motor_frames) {
+    const double v = share(m, frames);
+    if (!std::isnan(v) && (std::isnan(worst) || v > worst)) worst = v;
+  }
+  return worst;
 }
 
 std::vector<double> speech_errors(const EvalCounts& c, bool spoken) {
@@ -426,12 +560,42 @@ std::vector<TargetResult> evaluate_targets(const EvalCounts& all, double seconds
   t.push_back(target("false alarms per minute, free walk", "<= 1", fa, fa <= 1.0,
                      fmt::format("{:.2f} ({} in {:.1f} s)", fa, all.false_alarms_free_walk,
                                  all.free_walk_seconds)));
+  const double on = worst_free_motor_share(all.free_walk_motor_frames, all.free_walk_frames);
+  t.push_back(target("motor on, free walk, worst region", "<= 2 %", on, on <= 0.02 + 1e-12,
+                     fmt::format("{:.2f} % of {} frames", 100 * on, all.free_walk_frames)));
+  const double blind = share(all.free_walk_cannot_see_frames, all.free_walk_frames);
+  t.push_back(target("cannot see (nominal line), free walk", "<= 5 %", blind, blind <= 0.05 + 1e-12,
+                     fmt::format("{:.2f} % of {} frames", 100 * blind, all.free_walk_frames)));
   const WarningStats w = warning_stats(all, 1.0);
-  const double share =
+  const double in_time =
       w.population > 0 ? static_cast<double>(w.signalled_in_time) / w.population : kNaN;
-  t.push_back(target("obstacles signalled before 1 m", "100 %", share,
+  t.push_back(target("obstacles signalled before 1 m", "100 %", in_time,
                      w.signalled_in_time == w.population,
                      fmt::format("{} of {}", w.signalled_in_time, w.population)));
+  const VisibilityStats v = visibility_stats(all);
+  const double at_90 = share(v.at_90, static_cast<long>(v.ratios.size()));
+  t.push_back(target("signalled at >= 90 % of visibility distance", "100 %", at_90,
+                     v.at_90 == static_cast<long>(v.ratios.size()),
+                     fmt::format("{} of {}", v.at_90, v.ratios.size())));
+  const double at_2m = share(v.tall_at_2m, v.tall_population);
+  t.push_back(target("standing >= 0.20 m signalled at >= 2 m", "100 %", at_2m,
+                     v.tall_at_2m == v.tall_population,
+                     fmt::format("{} of {}", v.tall_at_2m, v.tall_population)));
+  const double de = median(all.distance_error_m);
+  t.push_back(target("median centre distance error (logged)", "<= 0.10 m", de, de <= 0.10 + 1e-12,
+                     fmt::format("{:.3f} m over {} frames", de, all.distance_error_m.size())));
+  long spoken_truth = 0, spoken_within = 0, noise_repeats = 0;
+  for (const SpeechSample& m : all.speech) {
+    spoken_truth += m.truth_m ? 1 : 0, spoken_within += m.within_rounding;
+    noise_repeats += m.noise_repeat ? 1 : 0;
+  }
+  const double sw = share(spoken_within, spoken_truth);
+  t.push_back(target("spoken distance within its rounding", ">= 95 %", sw, sw >= 0.95 - 1e-12,
+                     fmt::format("{} of {} messages", spoken_within, spoken_truth)));
+  t.push_back(target("repeats with the true distance moved < 0.5 m", "0",
+                     all.speech.empty() ? kNaN : static_cast<double>(noise_repeats),
+                     noise_repeats == 0,
+                     fmt::format("{} of {} messages", noise_repeats, all.speech.size())));
   const double g = median(all.ground_error_px);
   t.push_back(
       target("median ground line error", "<= 0.25 px", g, g <= 0.25, fmt::format("{:.3f} px", g)));
@@ -444,7 +608,7 @@ std::vector<TargetResult> evaluate_targets(const EvalCounts& all, double seconds
 
 namespace {
 
-void print_counts(std::FILE* out, const EvalCounts& c) {
+void print_counts(std::FILE* out, const EvalCounts& c, bool per_object) {
   fmt::print(out, "  frames {} ({:.1f} s), obstacle-free {:.1f} s\n", c.frames, c.seconds,
              c.free_seconds);
   fmt::print(out, "  region alarms (motor vs truth, per frame): ");
@@ -470,6 +634,7 @@ void print_counts(std::FILE* out, const EvalCounts& c) {
   for (std::size_t b = 0; b < kClearanceBins; ++b)
     if (c.hanging[b].total > 0)
       fmt::print(out, "  {} {}", bin_name(b, kClearanceEdges, " m"), pct_rate(c.hanging[b]));
+  fmt::print(out, "\n  poles at 1-3 m: {}", pct_rate(c.pole_1to3));
   fmt::print(out, "\n  drop-offs by depth:");
   for (std::size_t b = 0; b < kDepthBins; ++b)
     if (c.dropoff[b].total > 0)
@@ -477,6 +642,45 @@ void print_counts(std::FILE* out, const EvalCounts& c) {
   fmt::print(out, "\n");
   fmt::print(out, "  motor turn-ons {}, false alarms {} ({} in obstacle-free stretches: {}/min)\n",
              c.turn_ons, c.false_alarms, c.false_alarms_free, num(false_alarms_per_minute(c), 2));
+  const double free_min = c.free_seconds / 60.0;
+  const auto per_min = [&](long n) {
+    return free_min > 0 ? num(static_cast<double>(n) / free_min, 2) : std::string("-");
+  };
+  fmt::print(out,
+             "  obstacle-free time, motor on: left {} %, centre {} %, right {} % (any {} %, all "
+             "three {} %); false turn-ons per minute {} / {} / {}\n",
+             pct(share(c.free_motor_frames[0], c.free_frames)),
+             pct(share(c.free_motor_frames[1], c.free_frames)),
+             pct(share(c.free_motor_frames[2], c.free_frames)),
+             pct(share(c.free_any_motor_frames, c.free_frames)),
+             pct(share(c.free_all_motor_frames, c.free_frames)),
+             per_min(c.false_alarms_free_region[0]), per_min(c.false_alarms_free_region[1]),
+             per_min(c.false_alarms_free_region[2]));
+  fmt::print(out,
+             "  cannot see (nominal ground line; the aid has no cue of its own): {} % of the time "
+             "({} frames), {} % of the obstacle-free time; all three motors on in {} of them; no "
+             "line fitted (nominal or the last line reused) {} % of the time\n",
+             pct(share(c.cannot_see_frames, c.frames)), c.cannot_see_frames,
+             pct(share(c.cannot_see_free_frames, c.free_frames)), c.cannot_see_all_motor_frames,
+             pct(share(c.cannot_see_frames + c.ground_previous_frames, c.frames)));
+  const VisibilityStats vis = visibility_stats(c);
+  fmt::print(
+      out,
+      "  warning distance / visibility distance: median {}, worst {}; at >= 90 %: {} of {}; "
+      "standing >= 0.20 m signalled at >= 2 m: {} of {}\n",
+      num(median(vis.ratios), 2),
+      num(vis.ratios.empty() ? kNaN : *std::min_element(vis.ratios.begin(), vis.ratios.end()), 2),
+      vis.at_90, vis.ratios.size(), vis.tall_at_2m, vis.tall_population);
+  if (per_object) {
+    for (const Warning& x : c.warnings) {
+      fmt::print(out, "    {} '{}' ({} {:.2f} m): visible from {:.2f} m, {}\n", x.kind, x.object,
+                 x.dropoff ? "depth" : (x.hanging ? "clearance" : "height"), x.height_m,
+                 x.visibility_m,
+                 x.signalled ? fmt::format("signalled at {:.2f} m ({:.0f} %)", x.signal_distance_m,
+                                           100.0 * visibility_ratio(x))
+                             : std::string("never signalled"));
+    }
+  }
   const WarningStats w = warning_stats(c, 1.0);
   fmt::print(out,
              "  warning: median {} s / {} m after entering the range (worst {} s); signalled "
@@ -496,15 +700,20 @@ void print_counts(std::FILE* out, const EvalCounts& c) {
              num(median(c.ground_error_px), 3), num(mean(c.ground_error_px), 3),
              num(quantile(c.ground_error_px, 0.95), 3), c.ground_error_px.size(),
              c.ground_nominal_frames);
-  long repeats = 0, noise = 0;
-  for (const SpeechSample& m : c.speech) repeats += m.repeat ? 1 : 0, noise += m.noise_repeat;
+  long repeats = 0, noise = 0, within = 0;
+  for (const SpeechSample& m : c.speech) {
+    repeats += m.repeat ? 1 : 0, noise += m.noise_repeat, within += m.within_rounding;
+  }
   const std::vector<double> measured = speech_errors(c, false), spoken = speech_errors(c, true);
-  long within = 0;
-  for (double e : spoken) within += e <= 1.0 ? 1 : 0;
+  fmt::print(out,
+             "  centre distance (horizontal, from the feet): logged error median {} m, p90 {} m "
+             "({} frames with the centre motor on; {} without a true distance)\n",
+             num(median(c.distance_error_m), 3), num(quantile(c.distance_error_m, 0.9), 3),
+             c.distance_error_m.size(), c.distance_without_truth);
   fmt::print(out,
              "  speech: {} messages; distance error median {} m (measured) / {} m (spoken), "
-             "spoken within 1 m: {} of {}; 1 m rule: {} repeats, {} with the true distance "
-             "moved < 0.5 m\n",
+             "spoken within its rounding: {} of {}; 1 m rule: {} repeats, {} with the true "
+             "distance moved < 0.5 m\n",
              c.speech.size(), num(median(measured), 2), num(median(spoken), 2), within,
              spoken.size(), repeats, noise);
   const double density =
@@ -521,11 +730,11 @@ void print_summary(std::FILE* out, const std::vector<ScenarioResult>& scenarios,
   for (const ScenarioResult& s : scenarios) {
     fmt::print(out, "scenario {}: {:.1f} s wall (render {:.1f} s, aid {:.1f} s)\n", s.name,
                s.wall_s, s.render_s, s.aid_s);
-    print_counts(out, s.counts);
+    print_counts(out, s.counts, true);
   }
   if (scenarios.size() > 1) {
     fmt::print(out, "all {} scenarios:\n", scenarios.size());
-    print_counts(out, all);
+    print_counts(out, all, false);
   }
   fmt::print(out, "targets:\n");
   for (const TargetResult& t : targets) {
@@ -570,6 +779,43 @@ nlohmann::ordered_json counts_json(const EvalCounts& c) {
   j["false_alarms"] = c.false_alarms;
   j["false_alarms_obstacle_free"] = c.false_alarms_free;
   j["false_alarms_per_minute"] = jnum(false_alarms_per_minute(c));
+  {
+    static constexpr std::array<const char*, 3> kNames{"left", "centre", "right"};
+    const double free_min = c.free_seconds / 60.0;
+    nlohmann::ordered_json on;
+    for (std::size_t i = 0; i < 3; ++i) {
+      on[kNames[i]] = {
+          {"motor_on_share", jnum(share(c.free_motor_frames[i], c.free_frames))},
+          {"motor_on_frames", c.free_motor_frames[i]},
+          {"false_turn_ons", c.false_alarms_free_region[i]},
+          {"false_turn_ons_per_minute",
+           free_min > 0 ? jnum(static_cast<double>(c.false_alarms_free_region[i]) / free_min)
+                        : nullptr}};
+    }
+    on["any_motor_on_share"] = jnum(share(c.free_any_motor_frames, c.free_frames));
+    on["all_motors_on_share"] = jnum(share(c.free_all_motor_frames, c.free_frames));
+    on["frames"] = c.free_frames;
+    j["obstacle_free"] = on;
+    j["cannot_see"] = {
+        {"definition", "nominal ground line (no cue of its own)"},
+        {"frames", c.cannot_see_frames},
+        {"share", jnum(share(c.cannot_see_frames, c.frames))},
+        {"obstacle_free_frames", c.cannot_see_free_frames},
+        {"obstacle_free_share", jnum(share(c.cannot_see_free_frames, c.free_frames))},
+        {"all_motors_on_frames", c.cannot_see_all_motor_frames},
+        {"previous_line_frames", c.ground_previous_frames}};
+    j["free_walk_frames"] = c.free_walk_frames;
+    const VisibilityStats v = visibility_stats(c);
+    j["visibility"] = {
+        {"objects", v.ratios.size()},
+        {"median_ratio", jnum(median(v.ratios))},
+        {"worst_ratio",
+         jnum(v.ratios.empty() ? kNaN : *std::min_element(v.ratios.begin(), v.ratios.end()))},
+        {"at_90_percent", v.at_90},
+        {"standing_020", v.tall_population},
+        {"standing_020_at_2m", v.tall_at_2m}};
+  }
+  j["pole_1to3"] = jrate(c.pole_1to3);
   j["free_walk_seconds"] = c.free_walk_seconds;
   j["false_alarms_free_walk"] = c.false_alarms_free_walk;
   nlohmann::ordered_json warnings = nlohmann::ordered_json::array();
@@ -586,7 +832,11 @@ nlohmann::ordered_json counts_json(const EvalCounts& c) {
                         {"warning_s", w.signalled ? jnum(w.warning_s) : nullptr},
                         {"warning_m", w.signalled ? jnum(w.warning_m) : nullptr},
                         {"signal_distance_m", w.signalled ? jnum(w.signal_distance_m) : nullptr},
-                        {"closest_m", w.closest_m}});
+                        {"closest_m", w.closest_m},
+                        {"visibility_m", w.visibility_m},
+                        {"visibility_rows_m", w.visibility_rows_m},
+                        {"visibility_disparity_m", w.visibility_disparity_m},
+                        {"warning_over_visibility", jnum(visibility_ratio(w))}});
   }
   j["warnings"] = warnings;
   j["ground_line_error_px"] = {{"median", jnum(median(c.ground_error_px))},
@@ -596,12 +846,17 @@ nlohmann::ordered_json counts_json(const EvalCounts& c) {
                                {"nominal_frames", c.ground_nominal_frames}};
   const std::vector<double> measured = speech_errors(c, false), spoken = speech_errors(c, true);
   long repeats = 0, noise = 0, within = 0;
-  for (const SpeechSample& m : c.speech) repeats += m.repeat ? 1 : 0, noise += m.noise_repeat;
-  for (double e : spoken) within += e <= 1.0 ? 1 : 0;
+  for (const SpeechSample& m : c.speech) {
+    repeats += m.repeat ? 1 : 0, noise += m.noise_repeat, within += m.within_rounding;
+  }
+  j["centre_distance"] = {{"error_median_m", jnum(median(c.distance_error_m))},
+                          {"error_p90_m", jnum(quantile(c.distance_error_m, 0.9))},
+                          {"frames", c.distance_error_m.size()},
+                          {"frames_without_truth", c.distance_without_truth}};
   j["speech"] = {{"messages", c.speech.size()},
                  {"measured_error_median_m", jnum(median(measured))},
                  {"spoken_error_median_m", jnum(median(spoken))},
-                 {"spoken_within_1m", within},
+                 {"spoken_within_rounding", within},
                  {"with_truth", spoken.size()},
                  {"repeats", repeats},
                  {"noise_repeats", noise}};

@@ -936,10 +936,13 @@ struct Renderer::Impl {
 
   // Regions are evaluated in the roll-compensated frame, as the ground stage does: a compensated
   // pixel takes the truth of the raw pixel it comes from (nearest, rotate_disparity's mapping).
-  void region_truth(double roll_rad, SimFrame& out) {
+  // The centre distance is horizontal: from the point on the ground below the left camera (the
+  // wearer's feet as the aid sees them) to the hazard point, along the ground.
+  void region_truth(double roll_rad, const CameraPose& cam, SimFrame& out) {
     FrameTruth& truth = out.truth;
     const double c = std::cos(roll_rad), s = std::sin(roll_rad);
     const double fb = f * baseline;
+    const double inv_f = 1.0 / f;
     for (int r = 0; r < 3; ++r) {
       const cv::Rect& rect = regions[r];
       int analysed = 0, hazards = 0;
@@ -960,7 +963,10 @@ struct Renderer::Impl {
             ++hazards;
             if (id > 0) ++obj_region_in_range[id - 1][r];
             if (r == 1) {
-              nearest = std::min(nearest, fb / out.disparity.ptr<float>(sv)[su]);
+              const double depth = fb / out.disparity.ptr<float>(sv)[su];
+              const Vec3 ray =
+                  cam.z_axis + ((sv - cy) * inv_f) * cam.y_axis + ((su - cx) * inv_f) * cam.x_axis;
+              nearest = std::min(nearest, depth * std::hypot(ray.x, ray.z));
             }
           }
         }
@@ -1095,7 +1101,7 @@ struct Renderer::Impl {
     std::fill(obj_region_in_range.begin(), obj_region_in_range.end(), std::array<int, 3>{});
     cast<true>(left, 0, out);
     cast<false>(right, 1, out);
-    region_truth(truth.roll_deg * kDeg, out);
+    region_truth(truth.roll_deg * kDeg, left, out);
     object_truth(truth, truth);
     finish_image(0, index, out.left);
     finish_image(1, index, out.right);

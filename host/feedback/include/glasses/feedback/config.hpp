@@ -33,6 +33,14 @@ struct FeedbackConfig {
   int off_frames = 4;
   /// The centre distance needs at least this many centre hazard pixels with valid depth.
   int distance_min_pixels = 20;
+  /// The centre distance of a frame: this quantile of the horizontal distances (from the wearer's
+  /// feet, along the ground) of the centre region's hazard pixels (docs/feedback.md, "Centre
+  /// distance"). Low enough to be the nearest surface, high enough that stray pixels do not move
+  /// it.
+  double distance_percentile = 0.05;  // (0, 0.5]
+  /// The logged and spoken distance: the median of the frame distances of the last this many
+  /// frames of the centre-alarm episode (1 = unfiltered).
+  int distance_filter_frames = 3;  // 1..15
 
   // Speech.
   std::string phrase = "Obstacle, {} metres";     ///< "{}" = the rounded distance
@@ -58,7 +66,7 @@ struct FeedbackConfig {
   /// message naming the key. Region values are "x0,y0,x1,y1"; booleans true/false/1/0.
   std::string set(std::string_view key, std::string_view value);
   /// All keys understood by set(), for help texts.
-  static const std::array<std::string_view, 19>& keys();
+  static const std::array<std::string_view, 21>& keys();
 };
 
 }  // namespace glasses::feedback

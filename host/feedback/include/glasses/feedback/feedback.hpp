@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "glasses/feedback/config.hpp"
 #include "glasses/feedback/speech_policy.hpp"
@@ -15,10 +16,9 @@ namespace glasses::feedback {
 
 /// Hazard pixel counts of one region in one frame.
 struct RegionCounts {
-  int analysed = 0;      ///< pixels with a label other than kOutside
-  int hazard = 0;        ///< kObstacle (+ kDropOff when configured)
-  int with_depth = 0;    ///< hazard pixels whose depth is > 0
-  double depth_sum = 0;  ///< sum of their depth, metres
+  int analysed = 0;    ///< pixels with a label other than kOutside
+  int hazard = 0;      ///< kObstacle (+ kDropOff when configured)
+  int with_depth = 0;  ///< hazard pixels whose depth is > 0
   [[nodiscard]] double fraction() const { return analysed > 0 ? double(hazard) / analysed : 0.0; }
 };
 
@@ -27,6 +27,38 @@ struct RegionCounts {
 /// CV_32FC1 of the same size.
 void count_regions(const FeedbackConfig& config, const ground::ObstacleMap& map,
                    std::array<RegionCounts, 3>& out);
+
+/// Horizontal distances, in metres along the ground from the point below the camera (the wearer's
+/// feet), of the centre region's hazard pixels with depth: pixel (u, v) at depth Z is the point
+/// X = (u - cx) Z / f, Y = (v - cy) Z / f of map.camera, at hypot(X, Z cos(tilt) - Y sin(tilt)).
+/// Clears `out` first; with the centre region's pixel count reserved it does not allocate.
+/// Returns false (out empty) when the map has no depth or no camera (map.camera.focal_px <= 0).
+bool centre_hazard_distances(const FeedbackConfig& config, const ground::ObstacleMap& map,
+                             std::vector<float>& out);
+
+/// The q-quantile (0 <= q <= 1) of `values` by nearest rank below: the element of rank
+/// floor(q (n - 1)) in ascending order. Reorders `values`; NaN when it is empty. No allocation.
+double low_quantile(std::vector<float>& values, double q);
+
+/// Median of the distances of the last `frames` frames (frames without a distance count as
+/// frames: a value older than `frames` frames is dropped). Fixed capacity, no allocation.
+class DistanceFilter {
+ public:
+  static constexpr int kMaxFrames = 15;
+  /// frames in 1..kMaxFrames (FeedbackConfig::validate checks it).
+  explicit DistanceFilter(int frames);
+  /// One frame: its distance if it has one. Returns the filtered distance when this frame has one.
+  std::optional<double> update(std::optional<double> distance_m);
+  void reset();
+
+ private:
+  int frames_;
+  long frame_ = 0;
+  int count_ = 0;  ///< valid entries of value_ / when_ (the last count_ pushed)
+  int next_ = 0;
+  std::array<double, kMaxFrames> value_{};
+  std::array<long, kMaxFrames> when_{};
+};
 
 /// On after on_frames consecutive true inputs, off after off_frames consecutive false inputs.
 class Persistence {
@@ -44,11 +76,15 @@ class Persistence {
 };
 
 struct Decision {
-  std::array<bool, 3> motors{};             ///< left, centre, right after persistence
-  std::array<bool, 3> raw_alarm{};          ///< this frame's alarm before persistence
-  std::array<double, 3> fraction{};         ///< hazard fraction of each region
-  std::optional<double> center_distance_m;  ///< mean depth of the centre's hazard pixels
-  std::optional<std::string> speech;        ///< message to speak now, if any
+  std::array<bool, 3> motors{};      ///< left, centre, right after persistence
+  std::array<bool, 3> raw_alarm{};   ///< this frame's alarm before persistence
+  std::array<double, 3> fraction{};  ///< hazard fraction of each region
+  /// Logged and spoken centre distance: horizontal distance from the wearer's feet to the nearest
+  /// hazard of the centre region (center_distance_frame_m filtered over the episode's frames).
+  std::optional<double> center_distance_m;
+  /// This frame's distance: the distance_percentile quantile of centre_hazard_distances.
+  std::optional<double> center_distance_frame_m;
+  std::optional<std::string> speech;  ///< message to speak now, if any
   /// motors as protocol bits: bit0 left, bit1 centre, bit2 right.
   [[nodiscard]] std::uint8_t motor_bits() const {
     return static_cast<std::uint8_t>((motors[0] ? 1 : 0) | (motors[1] ? 2 : 0) |
@@ -61,7 +97,7 @@ class Feedback {
   /// Throws glasses::Error with validate()'s message when the config is not usable.
   explicit Feedback(const FeedbackConfig& config);
 
-  /// One frame. No allocation unless a message is produced.
+  /// One frame. No allocation unless a message is produced (or the map's size grows).
   Decision update(const ground::ObstacleMap& map, double t_ms);
   void reset();
   [[nodiscard]] const FeedbackConfig& config() const { return config_; }
@@ -72,6 +108,8 @@ class Feedback {
   std::array<Persistence, 3> persistence_;
   SpeechPolicy speech_;
   std::array<RegionCounts, 3> counts_{};
+  std::vector<float> distances_;  ///< centre_hazard_distances of the frame
+  DistanceFilter distance_filter_;
 };
 
 }  // namespace glasses::feedback

@@ -17,6 +17,12 @@ class SpeechPolicy {
   /// Returns the message to speak now, if any.
   std::optional<std::string> update(bool centre_alarm, std::optional<double> distance_m,
                                     double t_ms);
+  /// Whether a frame with this centre alarm at t_ms starts a new centre-alarm episode (the first
+  /// alarm, or one after speech_rearm_ms without any): what update() would decide, without
+  /// changing the state.
+  [[nodiscard]] bool episode_starts(bool centre_alarm, double t_ms) const {
+    return centre_alarm && (!alarm_seen_ || t_ms - last_alarm_ms_ >= rearm_ms_);
+  }
   /// The distance rounded as spoken (a multiple of the resolution, half up, at least one step).
   [[nodiscard]] double spoken_value(double distance_m) const;
   /// The message for a distance, e.g. "Obstacle, 2 metres".

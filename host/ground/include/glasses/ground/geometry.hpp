@@ -40,4 +40,31 @@ GroundLine nominal_ground_line(const CameraGeometry& geometry);
 bool plane_from_line(const GroundLine& line, const CameraGeometry& geometry, double& height_m,
                      double& tilt_rad);
 
+/// Depression of the ray through image row v of the centre column below the horizontal (radians,
+/// positive = below): tilt + atan((v - cy) / f).
+double ray_depression_rad(const CameraGeometry& geometry, double v);
+
+/// Horizontal distances from the camera (along its heading, centre column) at which a point at
+/// height_above_ground_m lies within image rows [v_top, v_bottom] (docs/rig-geometry.md).
+/// far_m is +infinity when the rows reach the point's level at every larger distance; an empty
+/// range (far_m <= near_m) means the height is never seen by those rows.
+struct DistanceRange {
+  double near_m = 0;
+  double far_m = 0;
+  [[nodiscard]] bool empty() const { return !(far_m > near_m); }
+};
+DistanceRange visible_distances(const CameraGeometry& geometry, double height_above_ground_m,
+                                double v_top, double v_bottom);
+
+/// Heights above the ground seen at a horizontal distance by image rows [v_top, v_bottom]
+/// (centre column, the ground hides what is below it): [lowest_m, highest_m]; visible is false
+/// when the ground at that distance is above the top row (nothing there is seen).
+struct HeightBand {
+  bool visible = false;
+  double lowest_m = 0;
+  double highest_m = 0;
+};
+HeightBand visible_heights(const CameraGeometry& geometry, double distance_m, double v_top,
+                           double v_bottom);
+
 }  // namespace glasses::ground

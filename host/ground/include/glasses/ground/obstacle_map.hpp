@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <opencv2/core.hpp>
 
+#include "glasses/ground/geometry.hpp"
+
 namespace glasses::ground {
 
 /// Per-pixel label of the obstacle map.
@@ -27,6 +29,12 @@ struct ObstacleMap {
   /// the input.
   bool rotated = false;
   double roll_rad = 0;
+  /// The camera of depth_m in the compensated frame: the calibration's intrinsics and baseline, and
+  /// height_m and tilt_rad of the ground plane the labels were built against (plane_from_line of
+  /// the line used). With it a pixel (u, v) at depth Z is the point X = (u - cx) Z / f,
+  /// Y = (v - cy) Z / f, Z, whose horizontal distance from the point on the ground below the camera
+  /// is hypot(X, Z cos(tilt) - Y sin(tilt)). focal_px 0: not filled (a map made by hand).
+  CameraGeometry camera{};
 };
 
 }  // namespace glasses::ground

@@ -57,15 +57,42 @@ struct Warning {
   double warning_m = 0;          ///< entry distance - signal distance (walked while waiting)
   double signal_distance_m = 0;  ///< distance when the motor turned on
   double closest_m = 0;          ///< nearest distance seen while visible
+  /// The rig's visibility distance for it (visibility_distance): the farthest horizontal distance
+  /// at which its reference point is inside the analysed rows and the disparity range.
+  double visibility_m = 0;
+  double visibility_rows_m = 0;       ///< the analysed rows' limit alone
+  double visibility_disparity_m = 0;  ///< the disparity range's limit alone
 };
+
+/// The farthest horizontal distance at which a point `point_height_m` above the ground (negative:
+/// below) straight ahead of the rig is seen in the analysed rows (top_row .. height - 1) and in the
+/// disparity range (disparity >= 1/8 px, the smallest word). Nominal geometry: camera height,
+/// tilt, focal length, principal point; the head's bob, pitch and yaw are left out.
+struct Visibility {
+  double distance_m = 0;   ///< min(rows_m, disparity_m); 0: never
+  double rows_m = 0;       ///< the point is below the top analysed row's ray up to here
+  double disparity_m = 0;  ///< the point's disparity is >= 1/8 px up to here
+};
+Visibility visibility_distance(const ground::CameraGeometry& geometry, int top_row,
+                               double point_height_m);
+
+/// The point of an object that visibility_distance is taken for: a standing object lower than the
+/// camera: its top (the whole hazard part is inside the analysed rows); one as high as the camera
+/// or higher (pole, wall, pedestrian), whose top is never in the lower rows: the lowest hazard
+/// point (obstacle tolerance); a hanging object: its bottom; a drop-off: its edge (0).
+double visibility_point_height(bool hanging, bool dropoff, double height_m, double camera_height_m,
+                               double obstacle_tolerance_m);
 
 struct SpeechSample {
   double t_s = 0;
   double measured_m = 0;          ///< the aid's centre distance that was spoken
   double spoken_m = 0;            ///< the value in the message
-  std::optional<double> truth_m;  ///< FrameTruth::centre_distance_m
-  bool repeat = false;            ///< not the first message of its centre-alarm episode
-  bool noise_repeat = false;      ///< repeat whose true distance moved < half the change step
+  std::optional<double> truth_m;  ///< FrameTruth::centre_distance_m (horizontal, from the feet)
+  /// spoken_m within half the speech resolution of truth_m (or the smallest step spoken for a
+  /// truth below it): the message tells the truth at its rounding.
+  bool within_rounding = false;
+  bool repeat = false;        ///< not the first message of its centre-alarm episode
+  bool noise_repeat = false;  ///< repeat whose true distance moved < half the change step
 };
 
 /// Everything measured on one or more scenarios; operator+= merges (targets use the merged set).
@@ -79,10 +106,29 @@ struct EvalCounts {
   Rate standing_020_1to3;      ///< standing >= 0.20 m at 1-3 m (target)
   Rate standing_010_1to3;      ///< standing 0.10-0.20 m at 1-3 m (target)
   Rate hanging_150;            ///< hanging with clearance <= 1.50 m (target)
+  Rate pole_1to3;              ///< poles (kind "pole") at 1-3 m
   long turn_ons = 0;           ///< motor off -> on events
   long false_alarms = 0;       ///< turn-ons without truth alarm in their region within +-0.5 s
   long false_alarms_free = 0;  ///< of those, in obstacle-free stretches
   double free_seconds = 0;     ///< time without truth alarm in any region within +-0.5 s
+  /// What a wearer feels in the obstacle-free stretches (free_frames of them): frames with each
+  /// region's motor on, with any and with all three on, and false turn-ons per region.
+  long free_frames = 0;
+  std::array<long, 3> free_motor_frames{};
+  long free_any_motor_frames = 0;
+  long free_all_motor_frames = 0;
+  std::array<long, 3> false_alarms_free_region{};
+  /// "Cannot see": the aid has no cue of its own for it yet, so it is counted as the frames whose
+  /// ground line is the nominal fallback (no line fitted for max_previous_frames frames), all
+  /// frames and obstacle-free ones; and of those, frames with all three motors on.
+  long cannot_see_frames = 0;
+  long cannot_see_free_frames = 0;
+  long cannot_see_all_motor_frames = 0;
+  long ground_previous_frames = 0;  ///< frames that reused the last fitted line
+  /// The same on the free walks only (scenarios without any truth alarm: the targets).
+  long free_walk_frames = 0;
+  std::array<long, 3> free_walk_motor_frames{};
+  long free_walk_cannot_see_frames = 0;
   /// Obstacle-free walks: scenarios without a truth alarm in any frame (the false-alarm target).
   long false_alarms_free_walk = 0;
   double free_walk_seconds = 0;
@@ -90,6 +136,11 @@ struct EvalCounts {
   std::vector<double> ground_error_px;  ///< per frame with a fitted or reused line
   long ground_nominal_frames = 0;       ///< frames that used the nominal line (not scored)
   std::vector<SpeechSample> speech;
+  /// Logged centre distance (Decision::center_distance_m) against FrameTruth::centre_distance_m:
+  /// |logged - truth| per frame with the centre motor on and both known; frames with the centre
+  /// motor on and a logged distance but no true one are counted apart.
+  std::vector<double> distance_error_m;
+  long distance_without_truth = 0;
   long disparity_truth = 0, disparity_valid = 0, disparity_bad1 = 0;  ///< over GT-valid pixels
 
   EvalCounts& operator+=(const EvalCounts& o);
@@ -110,6 +161,9 @@ struct EvalOptions {
   double object_share = 0.2;
   double false_alarm_window_s = 0.5;  ///< +- window of the false-alarm and free-stretch tests
   double signal_before_m = 1.0;       ///< warning target: motor on before the object is this near
+  /// The host's obstacle tolerance (GroundConfig::obstacle): the lowest hazard point of objects
+  /// taller than the camera (visibility_point_height).
+  double obstacle_tolerance_m = 0.10;
 };
 
 class ScenarioEvaluator {
@@ -137,6 +191,7 @@ class ScenarioEvaluator {
 
   std::string name_;
   double cx_, cy_;  ///< principal point: the centre of the ground stage's roll compensation
+  ground::CameraGeometry geometry_;
   double fps_;
   feedback::FeedbackConfig feedback_;
   feedback::SpeechPolicy speech_policy_;
@@ -144,6 +199,7 @@ class ScenarioEvaluator {
   EvalOptions options_;
   EvalCounts counts_;
   std::vector<std::uint8_t> truth_bits_, motor_bits_;  ///< per frame, bit i = region i
+  std::vector<std::uint8_t> cannot_see_;               ///< per frame: nominal ground line
   std::vector<Track> tracks_;                          ///< by object id
   std::vector<std::array<int, 3>> overlap_;  ///< host hazard pixels on object id, per region
   std::optional<double> last_message_truth_;

@@ -51,10 +51,12 @@ struct FrameTruth {
   /// the principal point, as the ground stage does), d in pixels.
   double ground_a = 0, ground_b = 0;
   std::array<double, 3>
-      region_hazard_fraction{};             ///< hazard pixels within alarm range / region pixels
-  std::array<bool, 3> region_alarm{};       ///< fraction >= alarm_fraction
-  std::optional<double> centre_distance_m;  ///< nearest hazard in the centre region (depth Z)
-  std::vector<ObjectTruth> objects;         ///< objects with at least one visible pixel
+      region_hazard_fraction{};        ///< hazard pixels within alarm range / region pixels
+  std::array<bool, 3> region_alarm{};  ///< fraction >= alarm_fraction
+  /// Horizontal distance from the point on the ground below the left camera to the nearest hazard
+  /// point (within the alarm range) of the centre region; none without such a point.
+  std::optional<double> centre_distance_m;
+  std::vector<ObjectTruth> objects;  ///< objects with at least one visible pixel
   double yaw_deg = 0;          ///< head yaw added to the heading (camera looks along heading + yaw)
   double camera_height_m = 0;  ///< left camera centre above the ground (rig height + head bob)
 };
