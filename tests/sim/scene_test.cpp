@@ -402,7 +402,7 @@ TEST(SimScenario, StandardScenariosLoadAndRender) {
     }
     ++count;
   }
-  EXPECT_EQ(count, 11);
+  EXPECT_EQ(count, 13);  // the eleven standard walks and the two sweep walks (sweep_*.yaml)
 }
 
 }  // namespace
