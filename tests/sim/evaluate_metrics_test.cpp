@@ -7,6 +7,7 @@
 #include <cmath>
 #include <optional>
 
+#include "eval_fixture.hpp"
 #include "glasses/eval/aid_eval.hpp"
 
 namespace {
@@ -14,31 +15,10 @@ namespace {
 using glasses::eval::EvalCounts;
 using glasses::eval::ScenarioEvaluator;
 
-constexpr int kW = 30, kH = 20;
+using glasses::eval::testing::kH;
+using glasses::eval::testing::kW;
 
-struct Fixture {
-  glasses::sim::SimFrame frame;
-  glasses::ground::ObstacleMap map;
-  glasses::ground::GroundResult ground;
-  cv::Mat words{kH, kW, CV_16UC1, cv::Scalar(0)};
-  std::array<glasses::feedback::RegionCounts, 3> counts{};
-  glasses::feedback::FeedbackConfig config;
-  glasses::ground::CameraGeometry geometry{.focal_px = 100,
-                                           .cx = 15,
-                                           .cy = 10,
-                                           .baseline_m = 0.06,
-                                           .height_m = 1.5,
-                                           .tilt_rad = 0.5,
-                                           .width = kW,
-                                           .height = kH};
-  Fixture() {
-    frame.left = cv::Mat(kH, kW, CV_8UC1, cv::Scalar(0));
-    frame.disparity = cv::Mat(kH, kW, CV_32FC1, cv::Scalar(0));
-    frame.object_ids = cv::Mat(kH, kW, CV_16UC1, cv::Scalar(0));
-    map.labels = cv::Mat(kH, kW, CV_8UC1, cv::Scalar(1));  // ground
-    for (auto& c : counts) c.analysed = 10 * 10;
-    ground.source = glasses::ground::LineSource::kFit;
-  }
+struct Fixture : glasses::eval::testing::EvalFrameFixture {
   void step(ScenarioEvaluator& e, int index, std::array<bool, 3> truth, std::array<bool, 3> motors,
             std::optional<std::array<bool, 3>> raw = std::nullopt) {
     frame.truth.frame = index;

@@ -184,17 +184,8 @@ void use_rig_calibration(sim::Scenario& scenario, const std::string& path) {
   } catch (const Error& e) {
     throw Error(fmt::format("--rig-calibration '{}' cannot be used: {}", path, e.what()));
   }
-  const calib::RectifiedGeometry g = c.geometry();
-  sim::RigSpec& rig = scenario.rig;
-  rig.calibration = path;
-  rig.width = g.width;
-  rig.height = g.height;
-  rig.focal_px = g.f;
-  rig.cx = g.cx;
-  rig.cy = g.cy;
-  rig.baseline_m = g.baseline_m;
-  rig.height_m = g.mount_height_m;
-  rig.tilt_deg = g.mount_tilt_deg;
+  scenario.rig.calibration = path;
+  sim::set_rig_geometry(scenario.rig, c.geometry());
 }
 
 void print_sweep_table(std::FILE* out, const std::vector<SweepWalk>& walks,

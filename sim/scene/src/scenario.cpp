@@ -160,15 +160,7 @@ void read_rig(const MapReader& r, const std::string& origin, RigSpec& rig) {
     } catch (const Error& e) {
       r.fail("calibration", fmt::format("cannot be used: {}", e.what()));
     }
-    const calib::RectifiedGeometry g = c.geometry();
-    rig.width = g.width;
-    rig.height = g.height;
-    rig.focal_px = g.f;
-    rig.cx = g.cx;
-    rig.cy = g.cy;
-    rig.baseline_m = g.baseline_m;
-    rig.height_m = g.mount_height_m;
-    rig.tilt_deg = g.mount_tilt_deg;
+    set_rig_geometry(rig, c.geometry());
   }
   rig.width = r.integer("width", rig.width, 16, 4096);
   rig.height = r.integer("height", rig.height, 16, 4096);
@@ -502,6 +494,17 @@ std::shared_ptr<const Scenario> load_scenario(const std::string& path) {
   ss << in.rdbuf();
   if (in.bad()) throw Error(fmt::format("{}: cannot read the scenario file", path));
   return std::make_shared<const Scenario>(parse_scenario(ss.str(), path));
+}
+
+void set_rig_geometry(RigSpec& rig, const calib::RectifiedGeometry& geometry) {
+  rig.width = geometry.width;
+  rig.height = geometry.height;
+  rig.focal_px = geometry.f;
+  rig.cx = geometry.cx;
+  rig.cy = geometry.cy;
+  rig.baseline_m = geometry.baseline_m;
+  rig.height_m = geometry.mount_height_m;
+  rig.tilt_deg = geometry.mount_tilt_deg;
 }
 
 }  // namespace glasses::sim

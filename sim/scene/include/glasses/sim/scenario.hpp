@@ -9,6 +9,10 @@
 #include <string>
 #include <vector>
 
+namespace glasses::calib {
+struct RectifiedGeometry;
+}
+
 namespace glasses::sim {
 
 struct RigSpec {
@@ -121,5 +125,9 @@ const char* kind_name(ObjectKind kind);
 /// Parses scenario text (YAML); `origin` names the source in error messages and is the base of a
 /// relative rig.calibration path. Throws glasses::Error.
 Scenario parse_scenario(const std::string& text, const std::string& origin);
+
+/// The rig's image size, intrinsics, baseline and mounting (height, tilt) from a rectified
+/// calibration; rig.calibration is left as it is.
+void set_rig_geometry(RigSpec& rig, const calib::RectifiedGeometry& geometry);
 
 }  // namespace glasses::sim
