@@ -42,15 +42,11 @@ void count_regions(const FeedbackConfig& config, const ground::ObstacleMap& map,
     RegionCounts c;
     for (int y = y0; y < y1; ++y) {
       const std::uint8_t* l = labels.ptr<std::uint8_t>(y);
-      const float* z = have_depth ? depth.ptr<float>(y) : nullptr;
       for (int x = x0; x < x1; ++x) {
         const std::uint8_t v = l[x];
         if (v == outside) continue;
         ++c.analysed;
-        if (v == obstacle || (count_dropoff && v == dropoff)) {
-          ++c.hazard;
-          if (z != nullptr && z[x] > 0.0f && std::isfinite(z[x])) ++c.with_depth;
-        }
+        if (v == obstacle || (count_dropoff && v == dropoff)) ++c.hazard;
       }
     }
     out[i] = c;

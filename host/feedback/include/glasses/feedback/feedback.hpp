@@ -16,9 +16,8 @@ namespace glasses::feedback {
 
 /// Hazard pixel counts of one region in one frame.
 struct RegionCounts {
-  int analysed = 0;    ///< pixels with a label other than kOutside
-  int hazard = 0;      ///< kObstacle (+ kDropOff when configured)
-  int with_depth = 0;  ///< hazard pixels whose depth is > 0
+  int analysed = 0;  ///< pixels with a label other than kOutside
+  int hazard = 0;    ///< kObstacle (+ kDropOff when configured)
   [[nodiscard]] double fraction() const { return analysed > 0 ? double(hazard) / analysed : 0.0; }
 };
 
