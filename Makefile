@@ -7,7 +7,7 @@ CMAKE_FLAGS ?=
 DATA ?=
 DEMO_OUT ?= out/demo
 
-.PHONY: all deps configure build test test-rtl bench-rtl demo bench bench-engine bench-accuracy bench-link soak-link lint lint-rtl synth format clean fuzz synth-board bench-flash cross test-arm package test-sanitize eval-sweep
+.PHONY: all deps configure build test test-rtl test-rtl-full bench-rtl demo bench bench-engine bench-accuracy bench-link soak-link lint lint-rtl synth format clean fuzz synth-board bench-flash cross test-arm package test-sanitize eval-sweep
 
 all: build
 
@@ -26,6 +26,13 @@ test: build
 # The RTL regression alone (it is also part of `make test`).
 test-rtl: build
 	@cd $(BUILD) && ctest --output-on-failure -R 'Rtl'
+
+# The full RTL matrix: every F (1, 2, 4, 8) x D (32, 64, 128) x census window Verilated in its own
+# build folder (GLASSES_RTL_FULL; hours of Verilator builds), then the RTL tests on all of them.
+test-rtl-full: deps
+	@cmake -S . -B $(BUILD)/rtl-full -G Ninja -DCMAKE_BUILD_TYPE=Release -DGLASSES_RTL=ON -DGLASSES_RTL_FULL=ON $(CMAKE_FLAGS) >/dev/null
+	@cmake --build $(BUILD)/rtl-full -j $(JOBS) --target test_rtl test_rtl_sva test_rtl_registers
+	@cd $(BUILD)/rtl-full && ctest --output-on-failure -R 'Rtl'
 
 bench-rtl: build
 	@$(BUILD)/bin/bench_rtl_speed
@@ -56,6 +63,7 @@ package:
 bench: build
 	@$(BUILD)/bin/bench_stereo_speed --benchmark_counters_tabular=true
 	@if [ -x $(BUILD)/bin/bench_ground ]; then $(BUILD)/bin/bench_ground; fi
+	@if [ -x $(BUILD)/bin/bench_host ]; then $(BUILD)/bin/bench_host; fi
 
 # Every table of the README's fast-engine speed section (SGBM ratios, two-thread ceiling, targets).
 bench-engine: build
@@ -78,14 +86,17 @@ bench-flash: build
 
 # The evaluation sweep (docs/simulator.md, "Sweep"): both sweep walks over the whole grid (116 walks
 # of 20 s, 46,400 frames at 320x240: 438 s of CPU, 49 min on the loaded shared machine). The table to
-# stdout, everything to $(EVAL_SWEEP_JSON). EVAL_SWEEP_RIG=host/calib/default/glasses-752x480.yaml
-# renders at the sensor's native size. `make test` runs the quick subset (evaluate_sweep_test).
+# stdout, everything to $(EVAL_SWEEP_JSON). EVAL_SWEEP_SIZE=752x480 renders at the sensor's native
+# size (EVAL_SWEEP_RIG=CALIB.yaml with any calibration's rig). `make test` runs the quick subset
+# (evaluate_sweep_test).
 EVAL_SWEEP_JSON ?= $(BUILD)/eval-sweep.json
 EVAL_SWEEP_RIG ?=
+EVAL_SWEEP_SIZE ?=
 eval-sweep: build
 	@$(BUILD)/bin/glasses sim evaluate --sweep full --scenario sim/scenarios/sweep_free.yaml \
 	  sim/scenarios/sweep_obstacles.yaml --json $(EVAL_SWEEP_JSON) \
-	  $(if $(EVAL_SWEEP_RIG),--rig-calibration $(EVAL_SWEEP_RIG))
+	  $(if $(EVAL_SWEEP_RIG),--rig-calibration $(EVAL_SWEEP_RIG)) \
+	  $(if $(EVAL_SWEEP_SIZE),--size $(EVAL_SWEEP_SIZE))
 
 bench-accuracy: build
 	@$(BUILD)/bin/bench_accuracy $(if $(DATA),--data $(DATA),) --json $(BUILD)/accuracy.json

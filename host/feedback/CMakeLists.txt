@@ -13,6 +13,7 @@ add_library(glasses_feedback
   src/config.cpp
   src/feedback.cpp
   src/haptic_link.cpp
+  src/hazards.cpp
   src/source_watch.cpp
   src/speech_policy.cpp)
 target_include_directories(glasses_feedback PUBLIC include)

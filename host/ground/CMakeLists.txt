@@ -2,6 +2,7 @@
 # Device library: v-disparity ground detection, robust estimation, roll compensation and the obstacle
 # map (docs/ground.md). Eigen + OpenCV core/imgproc only.
 add_library(glasses_ground
+  src/confidence.cpp
   src/detector.cpp
   src/geometry.cpp
   src/obstacle.cpp

@@ -42,7 +42,7 @@ struct HapticRecord {
 class RecordingHaptic final : public glasses::feedback::HapticLink {
  public:
   explicit RecordingHaptic(std::shared_ptr<HapticRecord> record) : record_(std::move(record)) {}
-  void send(const std::array<bool, 3>&, Pattern pattern) override {
+  void send(const std::array<bool, 3>&, Pattern pattern, const std::array<bool, 3>&) override {
     const std::lock_guard<std::mutex> lock(record_->mutex);
     record_->patterns.push_back(pattern);
   }

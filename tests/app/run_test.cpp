@@ -78,8 +78,9 @@ TEST_F(RunCli, WalkTowardsABoxGivesCentreAlarmSpeechLogAndVideo) {
   ASSERT_EQ(r.status, 0) << r.output;
   const auto lines = read_log(log);
   ASSERT_EQ(lines.size(), static_cast<std::size_t>(kFrames));
-  const std::vector<std::string> keys = {
-      "frame", "t_ms", "ground", "motors", "center_distance_m", "speech", "latency_ms", "dropped"};
+  const std::vector<std::string> keys = {"frame",  "t_ms",       "ground",
+                                         "motors", "cannot_see", "center_distance_m",
+                                         "speech", "latency_ms", "dropped"};
   int fit = 0, centre_on = 0, sides_on = 0, spoken = 0, centre_on_far = 0, centre_off_near = 0;
   for (std::size_t i = 0; i < lines.size(); ++i) {
     const auto& j = lines[i];
@@ -183,8 +184,12 @@ TEST_F(RunCli, BadInputsGiveOneLineAndStatusTwoOrConfigStatus78) {
 
 TEST_F(RunCli, ConfigFileChangesTheDecisions) {
   const fs::path cfg = dir_ / "strict.yaml";
-  // An alarm fraction of 0.99 never triggers: no motor, no speech.
-  { std::ofstream(cfg) << "feedback:\n  alarm_fraction: 0.99\nrun:\n  queue_frames: 2\n"; }
+  // No hazard is 2 m wide with 10,000 pixels (and an alarm fraction of 0.99, the rule of maps
+  // that cannot be measured, never triggers): no motor, no speech.
+  {
+    std::ofstream(cfg) << "feedback:\n  alarm_fraction: 0.99\n  hazard:\n    min_width_m: 2\n"
+                          "    min_pixels: 10000\nrun:\n  queue_frames: 2\n";
+  }
   const fs::path log = dir_ / "run.jsonl";
   const Result r =
       run(fmt::format("run --source disparity:{} --calib {} --config {} --log {}",

@@ -109,18 +109,27 @@ void BM_ObstacleMap(benchmark::State& state) {
   ObstacleMapper mapper(g, static_cast<int>(cfg.max_disparity_px * 8) + 1);
   ObstacleMap map;
   cfg.obstacle.depth = state.range(0) != 0;
+  // confidence:0 is the map before the per-pixel confidence (docs/ground.md, "Confidence").
+  if (state.range(1) == 0) {
+    cfg.obstacle.support_radius_px = 0;
+    cfg.obstacle.invalid_ground_fraction = 0;
+  }
   for (auto _ : state) {
     mapper.build(d, g.height / 2, nominal_ground_line(g), g.height_m, cfg.obstacle, map);
     benchmark::DoNotOptimize(map.labels.data);
   }
 }
-BENCHMARK(BM_ObstacleMap)->ArgName("depth")->Arg(0)->Arg(1);
+BENCHMARK(BM_ObstacleMap)->ArgNames({"depth", "confidence"})->ArgsProduct({{0, 1}, {0, 1}});
 
 // The whole host cost per frame: roll, v-disparity, RANSAC, fallbacks, obstacle map (and depth).
 void BM_Detector(benchmark::State& state) {
   const CameraGeometry g = synthetic::glasses_geometry();
   const cv::Mat d = frame(static_cast<double>(state.range(0)));
-  GroundDetector det(g);
+  GroundConfig cfg;
+  // map_top:50: the obstacle map over the lower half only (the ground search region, the
+  // default); map_top:0: with the far region (docs/ground.md, "Far region").
+  cfg.map_top_fraction = static_cast<double>(state.range(1)) / 100.0;
+  GroundDetector det(g, cfg);
   ObstacleMap map;
   det.process(d, map);  // first frame allocates the output
   double found = 0;
@@ -131,7 +140,7 @@ void BM_Detector(benchmark::State& state) {
   state.counters["rotated"] = det.result().rotated;
   state.counters["hypotheses"] = det.result().ground_stats.hypotheses;
 }
-BENCHMARK(BM_Detector)->ArgName("roll_deg")->Arg(0)->Arg(10);
+BENCHMARK(BM_Detector)->ArgNames({"roll_deg", "map_top"})->ArgsProduct({{0, 10}, {0, 50}});
 
 }  // namespace
 }  // namespace glasses::ground

@@ -4,8 +4,10 @@
 add_executable(test_feedback
   test_alloc.cpp
   test_audio.cpp
+  test_cannot_see.cpp
   test_distance.cpp
   test_haptic_sender.cpp
+  test_hazards.cpp
   test_regions.cpp
   test_source_watch.cpp
   test_speech_policy.cpp)

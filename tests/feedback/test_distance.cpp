@@ -79,6 +79,8 @@ FeedbackConfig immediate() {
   FeedbackConfig c;
   c.on_frames = 1;
   c.off_frames = 1;
+  c.hazard_rule = "metric";   // hazards in metres (the default is the fraction rule)
+  c.hazard_confirm_hits = 1;  // a hazard is confirmed when first seen
   return c;
 }
 
@@ -247,9 +249,10 @@ TEST(CentreDistance, ApproachSpeaksEachMetreWithinRounding) {
     EXPECT_LE(std::abs(value - truth), 0.5 + 1e-9) << d.speech.value() << " at " << truth;
     spoken.push_back(value);
   }
-  // First seen at 3.9 m ("4"), then each metre nearer by the filtered distance: 2.85 ("3") and
-  // 1.80 m ("2"); 0.80 m is not reached.
-  EXPECT_EQ(spoken, (std::vector<double>{4, 3, 2}));
+  // A hazard in metres (the 0.6 m face is a hazard at any distance here): first seen at 4.2 m
+  // ("4"), then each metre nearer by the filtered distance: 3.15 ("3"), 2.15 ("2") and 1.10 m
+  // ("1"). (With the old 5 % rule the face was first an alarm at 3.9 m and "1" was not reached.)
+  EXPECT_EQ(spoken, (std::vector<double>{4, 3, 2, 1}));
 }
 
 }  // namespace

@@ -34,6 +34,7 @@ FeedbackConfig no_persistence() {
   FeedbackConfig c;
   c.on_frames = 1;
   c.off_frames = 1;
+  c.hazard_confirm_hits = 1;  // maps with a camera: a hazard is confirmed when first seen
   return c;
 }
 
@@ -134,12 +135,13 @@ TEST(CentreDistance, LowQuantileOfCentreHazardPixelsWithDepth) {
   // Too few pixels with depth: no distance.
   ObstacleMap few = ground_map();
   few.camera = m.camera;
-  paint(few, {30, 40, 30, 10}, Label::kObstacle, 0.0f);
+  paint(few, {30, 35, 30, 25}, Label::kObstacle, 0.0f);  // 6 x 5 cm at 2 m: a hazard
   paint(few, {30, 40, 19, 1}, Label::kObstacle, 2.0f);
   d = fb.update(few, 50);
   EXPECT_TRUE(d.motors[kCentre]);
   EXPECT_FALSE(d.center_distance_m.has_value());
-  // No depth image at all: motors still work.
+  // No depth image at all (and no camera height to place it on the ground): the hazard fraction
+  // rule, so motors still work.
   few.depth_m.release();
   d = fb.update(few, 100);
   EXPECT_TRUE(d.motors[kCentre]);
@@ -155,8 +157,10 @@ TEST(Persistence, OnAfterNAlarmFramesOffAfterMClearFrames) {
   }
 }
 
-TEST(Persistence, DefaultConfigSuppressesSingleFrameBlips) {
-  FeedbackConfig c;  // on 2, off 4
+TEST(Persistence, OnTwoOffFourSuppressesSingleFrameBlips) {
+  FeedbackConfig c;  // maps without camera: the fraction rule and persistence alone
+  c.on_frames = 2;
+  c.off_frames = 4;
   Feedback fb(c);
   ObstacleMap clear = ground_map();
   ObstacleMap blocked = ground_map();

@@ -20,6 +20,7 @@ void check(bool ok) {
 
 void check_round_trip(const Command& cmd) {
   check((cmd.motors & ~kMotorMask) == 0);
+  check((cmd.cannot_see & ~kMotorMask) == 0);
   check(static_cast<uint8_t>(cmd.pattern) <= kPatternLast);
   uint8_t wire[kWireSize];
   check(encode_packet(cmd, wire) == kWireSize);
@@ -28,7 +29,8 @@ void check_round_trip(const Command& cmd) {
   const size_t n = cobs_decode(wire, kWireSize - 1, payload, sizeof payload);
   Command back;
   check(n == kPayloadSize && parse_payload(payload, n, back) == DecodeStatus::kOk);
-  check(back.seq == cmd.seq && back.motors == cmd.motors && back.pattern == cmd.pattern);
+  check(back.seq == cmd.seq && back.motors == cmd.motors && back.pattern == cmd.pattern &&
+        back.cannot_see == cmd.cannot_see);
 }
 
 // The serial stream: every byte 1 ms after the previous one, the outputs read after each.

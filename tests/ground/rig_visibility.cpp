@@ -93,7 +93,7 @@ int main(int argc, char** argv) {
   std::vector<double> focal_scales{1.0};
   std::vector<double> clearances{1.0, 1.25, 1.5, 1.8};
   std::vector<double> distances{0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0};
-  double region_top_fraction = glasses::ground::GroundConfig{}.region_top_fraction;
+  double region_top_fraction = glasses::ground::GroundConfig{}.map_top_fraction;
   bool bands = true;
   app.add_option("--calib", calibs, "calibration files (default: the shipped ones)");
   app.add_option("--tilt", tilts, "tilts in degrees down (default: each calibration's)");
@@ -103,7 +103,8 @@ int main(int argc, char** argv) {
   app.add_option("--distance", distances, "forward distances of the height table (m)");
   app.add_option(
          "--region-top", region_top_fraction,
-         "analysed region: rows >= this fraction of the height (ground.region_top_fraction)")
+         "analysed region: rows >= this fraction of the height (ground.map_top_fraction) and "
+         "within the far limits (ground.map_max_distance_m, map_min_disparity_px)")
       ->check(CLI::Range(0.0, 0.95));
   app.add_flag("!--no-bands", bands, "only the summary table");
   CLI11_PARSE(app, argc, argv);
@@ -128,7 +129,11 @@ int main(int argc, char** argv) {
           g.height_m = rg.mount_height_m;
           g.tilt_rad = tilt * std::numbers::pi / 180.0;
           g.validate();
-          r.region_top = static_cast<int>(std::lround(region_top_fraction * g.height));
+          // The obstacle map's rows (docs/ground.md, "Far region").
+          glasses::ground::GroundConfig cfg;
+          cfg.region_top_fraction = std::max(cfg.region_top_fraction, region_top_fraction);
+          cfg.map_top_fraction = region_top_fraction;
+          r.region_top = glasses::ground::GroundDetector(g, cfg).map_top();
           char label[160];
           std::snprintf(label, sizeof label, "%dx%d f %.1f px, tilt %.0f deg, h %.2f m", g.width,
                         g.height, g.focal_px, tilt, g.height_m);

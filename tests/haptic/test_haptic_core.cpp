@@ -104,7 +104,7 @@ TEST(Protocol, RoundTripAllCommands) {
 }
 
 TEST(Protocol, RejectsBadFields) {
-  uint8_t p[kPayloadSize] = {kCommandVersion, 5, 0x08, 0, 0, 0};  // motor bit 3 set
+  uint8_t p[kPayloadSize] = {kCommandVersion, 5, 0x40, 0, 0, 0};  // byte 2 bit 6 set
   auto seal = [&p]() {
     const uint16_t crc = crc16_ccitt(p, 4);
     p[4] = static_cast<uint8_t>(crc >> 8);
@@ -113,6 +113,14 @@ TEST(Protocol, RejectsBadFields) {
   Command c;
   seal();
   EXPECT_EQ(parse_payload(p, kPayloadSize, c), DecodeStatus::kBadField);
+  p[2] = 0x80;  // bit 7
+  seal();
+  EXPECT_EQ(parse_payload(p, kPayloadSize, c), DecodeStatus::kBadField);
+  p[2] = 0x3F;  // all motor and cannot-see bits: valid since firmware 2.1.0
+  seal();
+  EXPECT_EQ(parse_payload(p, kPayloadSize, c), DecodeStatus::kOk);
+  EXPECT_EQ(c.motors, kMotorMask);
+  EXPECT_EQ(c.cannot_see, kMotorMask);
   p[2] = 0x01;
   p[3] = kPatternLast + 1;  // no such pattern
   seal();
@@ -131,28 +139,84 @@ TEST(Protocol, RejectsBadFields) {
   EXPECT_EQ(parse_payload(p, kPayloadSize, c), DecodeStatus::kBadCrc);
 }
 
-// Every single-bit and every two-bit corruption of a packet's wire bytes is rejected.
+// Every single-bit and every two-bit corruption of a packet's wire bytes is rejected: a plain
+// motor command, and one carrying "cannot see" bits (byte 2 bits 3..5).
 TEST(Protocol, BitFlipsAreNeverAccepted) {
-  Command c;
-  c.seq = 42;
-  c.motors = kMotorLeft | kMotorRight;
-  const std::vector<uint8_t> good = wire(c);
-  const size_t bits = (good.size() - 1) * 8;  // the delimiter itself is not flipped
-  int tried = 0;
-  for (size_t a = 0; a < bits; ++a) {
-    for (size_t b = a; b < bits; ++b) {
-      std::vector<uint8_t> w = good;
-      w[a / 8] ^= static_cast<uint8_t>(1u << (a % 8));
-      if (b != a) w[b / 8] ^= static_cast<uint8_t>(1u << (b % 8));
-      Controller ctl(0);
-      feed(ctl, w, 0);
-      ctl.on_byte(0, 0);  // a flip to 0x00 splits the frame: flush whatever is left
-      ASSERT_EQ(ctl.stats().packets_ok, 0u) << "flip " << a << "," << b;
-      ASSERT_GE(ctl.stats().packets_corrupt, 1u);
-      ++tried;
+  Command plain;
+  plain.seq = 42;
+  plain.motors = kMotorLeft | kMotorRight;
+  Command blind;
+  blind.seq = 43;
+  blind.motors = kMotorLeft;
+  blind.cannot_see = kMotorCentre | kMotorRight;
+  for (const Command& c : {plain, blind}) {
+    const std::vector<uint8_t> good = wire(c);
+    const size_t bits = (good.size() - 1) * 8;  // the delimiter itself is not flipped
+    int tried = 0;
+    for (size_t a = 0; a < bits; ++a) {
+      for (size_t b = a; b < bits; ++b) {
+        std::vector<uint8_t> w = good;
+        w[a / 8] ^= static_cast<uint8_t>(1u << (a % 8));
+        if (b != a) w[b / 8] ^= static_cast<uint8_t>(1u << (b % 8));
+        Controller ctl(0);
+        feed(ctl, w, 0);
+        ctl.on_byte(0, 0);  // a flip to 0x00 splits the frame: flush whatever is left
+        ASSERT_EQ(ctl.stats().packets_ok, 0u) << "flip " << a << "," << b;
+        ASSERT_GE(ctl.stats().packets_corrupt, 1u);
+        ++tried;
+      }
+    }
+    EXPECT_EQ(tried, 56 * 57 / 2);
+    // The uncorrupted packet itself is accepted (the loop above could not pass vacuously).
+    Controller ok(0);
+    feed(ok, good, 0);
+    EXPECT_EQ(ok.stats().packets_ok, 1u);
+    EXPECT_EQ(ok.commanded_cannot_see(), static_cast<uint8_t>(c.cannot_see & ~c.motors));
+  }
+}
+
+TEST(Protocol, CannotSeeBitsRoundTripInByte2Bits3To5) {
+  for (int motors = 0; motors < 8; ++motors) {
+    for (int blind = 0; blind < 8; ++blind) {
+      Command c;
+      c.seq = static_cast<uint8_t>(motors * 8 + blind);
+      c.motors = static_cast<uint8_t>(motors);
+      c.cannot_see = static_cast<uint8_t>(blind);
+      const std::vector<uint8_t> w = wire(c);
+      ASSERT_EQ(w.size(), kWireSize);
+      uint8_t payload[kMaxFrame];
+      ASSERT_EQ(cobs_decode(w.data(), w.size() - 1, payload, sizeof payload), kPayloadSize);
+      EXPECT_EQ(payload[2], motors | (blind << 3));
+      Command d;
+      ASSERT_EQ(parse_payload(payload, kPayloadSize, d), DecodeStatus::kOk);
+      EXPECT_EQ(d.motors, c.motors);
+      EXPECT_EQ(d.cannot_see, c.cannot_see);
     }
   }
-  EXPECT_EQ(tried, 56 * 57 / 2);
+  // Without cannot-see bits the wire form is the one of firmware 2.0.0 (byte 2 = the motors):
+  // known bytes of seq 7, left + right, normal.
+  Command c;
+  c.seq = 7;
+  c.motors = kMotorLeft | kMotorRight;
+  const std::vector<uint8_t> w = wire(c);
+  uint8_t payload[kMaxFrame];
+  ASSERT_EQ(cobs_decode(w.data(), w.size() - 1, payload, sizeof payload), kPayloadSize);
+  const uint16_t crc = crc16_ccitt(payload, 4);
+  EXPECT_EQ(payload[0], 1);
+  EXPECT_EQ(payload[1], 7);
+  EXPECT_EQ(payload[2], 0x05);
+  EXPECT_EQ(payload[3], 0);
+  EXPECT_EQ(payload[4], crc >> 8);
+  EXPECT_EQ(payload[5], crc & 0xFF);
+  // With them, bits 3..5 are set: firmware 2.0.0 required bits 3..7 to be 0 and drops the packet
+  // (end to end with an emulated 2.0.0 controller: test_haptic_e2e, OlderControllerShowsTheFault).
+  c.cannot_see = kMotorCentre;
+  const std::vector<uint8_t> w2 = wire(c);
+  ASSERT_EQ(cobs_decode(w2.data(), w2.size() - 1, payload, sizeof payload), kPayloadSize);
+  EXPECT_NE(payload[2] & 0xF8, 0);
+  EXPECT_EQ(kCommandVersion, 1) << "no version change: packets without the bits stay valid";
+  EXPECT_EQ(kFirmwareVersion.major, 2);
+  EXPECT_EQ(kFirmwareVersion.minor, 1);
 }
 
 TEST(FrameReceiver, ResynchronisesAfterGarbageAndOverflow) {
@@ -299,6 +363,117 @@ TEST(Patterns, LostCameraAndWaitingAreDistinctFromFaultTestAndNormal) {
   EXPECT_GT(lost_vs_test, 1000);
   EXPECT_GT(waiting_vs_fault, 1000);
   for (uint8_t m = 0; m < 8; ++m) EXPECT_EQ(pattern_outputs(Mode::kOff, m, 0), 0);
+}
+
+/// The pulses of one motor's output over [0, span_ms): each pulse's length in ms.
+template <typename Outputs>
+std::vector<uint32_t> pulses(Outputs outputs, uint8_t motor, uint32_t span_ms) {
+  std::vector<uint32_t> out;
+  uint32_t run = 0;
+  for (uint32_t t = 0; t <= span_ms; ++t) {
+    const bool on = t < span_ms && (outputs(t) & motor) != 0;
+    if (on) {
+      ++run;
+    } else if (run > 0) {
+      out.push_back(run);
+      run = 0;
+    }
+  }
+  return out;
+}
+
+TEST(Patterns, CannotSeeIsAShortDoubleTickEveryTwoSeconds) {
+  // Timing: tick [0, 50), gap, tick [150, 200), off until 2000, again.
+  const uint8_t all = kMotorMask;
+  EXPECT_EQ(cannot_see_outputs(all, 0), all) << "the first tick at once";
+  EXPECT_EQ(cannot_see_outputs(all, kCannotSeeTickMs - 1), all);
+  EXPECT_EQ(cannot_see_outputs(all, kCannotSeeTickMs), 0);
+  EXPECT_EQ(cannot_see_outputs(all, kCannotSeeTickMs + kCannotSeeGapMs - 1), 0);
+  EXPECT_EQ(cannot_see_outputs(all, kCannotSeeTickMs + kCannotSeeGapMs), all);
+  EXPECT_EQ(cannot_see_outputs(all, 2 * kCannotSeeTickMs + kCannotSeeGapMs - 1), all);
+  EXPECT_EQ(cannot_see_outputs(all, 2 * kCannotSeeTickMs + kCannotSeeGapMs), 0);
+  EXPECT_EQ(cannot_see_outputs(all, kCannotSeePeriodMs - 1), 0);
+  EXPECT_EQ(cannot_see_outputs(all, kCannotSeePeriodMs), all);
+  // Per region: only the regions given tick.
+  for (uint8_t r = 0; r < 8; ++r) EXPECT_EQ(cannot_see_outputs(r, 0), r);
+  // A region whose motor is on shows the motor steady; the others tick.
+  EXPECT_EQ(normal_outputs(kMotorLeft, kMotorLeft | kMotorRight, 0), kMotorLeft | kMotorRight);
+  EXPECT_EQ(normal_outputs(kMotorLeft, kMotorLeft | kMotorRight, 100), kMotorLeft);
+  EXPECT_EQ(normal_outputs(kMotorLeft, 0, 100), kMotorLeft);
+
+  // Distinct from every other pattern felt on a motor: the pulse lengths over 6 s.
+  const uint32_t span = 6000;
+  const auto blind =
+      pulses([](uint32_t t) { return cannot_see_outputs(kMotorMask, t); }, kMotorLeft, span);
+  ASSERT_EQ(blind.size(), 6u) << "two ticks every 2 s";
+  for (uint32_t p : blind) EXPECT_EQ(p, kCannotSeeTickMs);
+  struct Other {
+    const char* name;
+    Mode mode;
+    uint8_t motor;
+  };
+  for (const Other& o :
+       {Other{"fault", Mode::kWatchdogFault, kMotorLeft},
+        Other{"lost camera", Mode::kLostCamera, kMotorLeft},
+        Other{"waiting", Mode::kWaiting, kMotorCentre}, Other{"test", Mode::kTest, kMotorLeft}}) {
+    const auto other =
+        pulses([&o](uint32_t t) { return pattern_outputs(o.mode, 0, t); }, o.motor, span);
+    ASSERT_FALSE(other.empty()) << o.name;
+    // Every other pattern's pulses are at least twice as long as a tick...
+    for (uint32_t p : other) EXPECT_GE(p, 2 * kCannotSeeTickMs) << o.name;
+    // ... and come at least as often as the ticks.
+    EXPECT_GE(other.size(), blind.size() / 2) << o.name;
+  }
+  // Steady on is never a tick.
+  const auto steady =
+      pulses([](uint32_t) { return normal_outputs(kMotorLeft, 0, 0); }, kMotorLeft, span);
+  ASSERT_EQ(steady.size(), 1u);
+  EXPECT_EQ(steady[0], span);
+}
+
+TEST(Controller, CannotSeeTicksInNormalModeAndKeepsItsPhaseAcrossPackets) {
+  Controller ctl(0);
+  Command c;
+  c.motors = kMotorLeft;
+  c.cannot_see = kMotorCentre | kMotorLeft;  // the left motor wins in its own region
+  feed(ctl, wire(c), 1000);
+  EXPECT_EQ(ctl.mode(), Mode::kNormal);
+  EXPECT_EQ(ctl.commanded_cannot_see(), kMotorCentre);
+  EXPECT_EQ(ctl.update(1000), kMotorLeft | kMotorCentre) << "the first tick at the start";
+  EXPECT_EQ(ctl.update(1000 + kCannotSeeTickMs), kMotorLeft);
+  // Packets every 40 ms keep the phase: the second tick at 150 ms after the start.
+  for (uint32_t t = 1040; t <= 1280; t += 40) {
+    c.seq = static_cast<uint8_t>(c.seq + 1);
+    feed(ctl, wire(c), t);
+    const uint32_t phase = (t - 1000) % kCannotSeePeriodMs;
+    const bool tick = phase < 50 || (phase >= 150 && phase < 200);
+    EXPECT_EQ(ctl.update(t), tick ? kMotorLeft | kMotorCentre : kMotorLeft) << t;
+  }
+  // The cue ends: steady left only.
+  c.seq = static_cast<uint8_t>(c.seq + 1);
+  c.cannot_see = 0;
+  feed(ctl, wire(c), 1300);
+  EXPECT_EQ(ctl.update(1300), kMotorLeft);
+  // It starts again later: the first tick at once.
+  c.seq = static_cast<uint8_t>(c.seq + 1);
+  c.cannot_see = kMotorRight;
+  feed(ctl, wire(c), 1337);
+  EXPECT_EQ(ctl.update(1337), kMotorLeft | kMotorRight);
+  // Another pattern overrides the cue; back to normal restarts its phase.
+  c.seq = static_cast<uint8_t>(c.seq + 1);
+  c.pattern = Pattern::kFault;
+  feed(ctl, wire(c), 1400);
+  EXPECT_EQ(ctl.update(1400), kMotorMask);
+  c.seq = static_cast<uint8_t>(c.seq + 1);
+  c.pattern = Pattern::kNormal;
+  c.motors = 0;
+  feed(ctl, wire(c), 1460);
+  EXPECT_EQ(ctl.update(1460), kMotorRight);
+  EXPECT_EQ(ctl.update(1460 + kCannotSeeTickMs), 0);
+  // The watchdog still guards it.
+  EXPECT_EQ(ctl.update(1460 + kWatchdogMs), kMotorMask);
+  EXPECT_EQ(ctl.mode(), Mode::kWatchdogFault);
+  EXPECT_EQ(ctl.stats().packets_corrupt, 0u);
 }
 
 TEST(Controller, LostCameraAndWaitingAreCommandedAndFedByTheWatchdog) {

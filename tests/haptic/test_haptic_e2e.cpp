@@ -179,6 +179,105 @@ TEST(HapticEndToEnd, WaitingLostCameraAndASilentOff) {
   EXPECT_EQ(lines[lines.size() - 2].mode, kOff) << "the last output before the stats is off";
 }
 
+/// Sends `motors` with the cannot-see regions `blind` every 40 ms for `duration`.
+void stream_blind(HapticSender& s, std::uint8_t motors, std::uint8_t blind,
+                  std::chrono::milliseconds duration) {
+  const auto end = std::chrono::steady_clock::now() + duration;
+  while (std::chrono::steady_clock::now() < end) {
+    s.send(motors, haptic::Pattern::kNormal, blind);
+    std::this_thread::sleep_for(40ms);
+  }
+}
+
+/// The lengths (ms) of the pulses of `motor` in the emulator's record, normal mode only.
+std::vector<long> normal_pulses(const std::vector<Line>& lines, int motor) {
+  std::vector<long> out;
+  long since = -1;
+  for (const Line& l : lines) {
+    if (l.kind != "out") continue;
+    const bool on = l.mode == 0 && (l.motors & motor) != 0;
+    if (on && since < 0) since = l.t;
+    if (!on && since >= 0) {
+      out.push_back(l.t - since);
+      since = -1;
+    }
+  }
+  return out;
+}
+
+TEST(HapticEndToEnd, CannotSeeTicksOnItsRegionsWhileAMotorStaysSteady) {
+  const fs::path dir = temp_dir("haptic_cannot_see");
+  Emulator emu(dir);
+  LibSerialPort port(emu.port_name(), 38400, steady_clock_ms);
+  HapticSender sender(port, steady_clock_ms);
+  // Left motor on, centre and right cannot see for 4.5 s (three double ticks), then clear.
+  stream_blind(sender, haptic::kMotorLeft, haptic::kMotorCentre | haptic::kMotorRight, 4500ms);
+  stream(sender, 0, 200ms);
+  sender.send(0, haptic::Pattern::kOff);
+  std::this_thread::sleep_for(100ms);
+  emu.stop();
+  const std::vector<Line> lines = emu.lines();
+  fs::remove_all(dir);
+  std::string log;
+  for (const Line& l : lines) log += l.text + "\n";
+  ASSERT_FALSE(lines.empty());
+  EXPECT_NE(lines.back().text.find("corrupt=0 "), std::string::npos) << lines.back().text;
+  bool saw_rx_bits = false;
+  for (const Line& l : lines) {
+    EXPECT_FALSE(l.kind == "out" && l.mode == 3) << "no watchdog fault\n" << log;
+    saw_rx_bits |= l.kind == "rx" && l.text.find("cannot_see=6") != std::string::npos;
+  }
+  EXPECT_TRUE(saw_rx_bits) << log;
+  for (int motor : {int{haptic::kMotorCentre}, int{haptic::kMotorRight}}) {
+    const std::vector<long> ticks = normal_pulses(lines, motor);
+    EXPECT_EQ(ticks.size(), 6u) << "three double ticks in 4.5 s\n" << log;
+    // 50 ms each on the controller's clock (exact in test_haptic_core); the record's time stamps
+    // follow the emulator's loop, late by a scheduling delay on a loaded machine: shorter than any
+    // other pattern's pulse (lost camera 100 ms) is what is checked here.
+    for (long t : ticks) {
+      EXPECT_GE(t, 1) << log;
+      EXPECT_LT(t, 100) << log;
+    }
+  }
+  const std::vector<long> left = normal_pulses(lines, haptic::kMotorLeft);
+  ASSERT_EQ(left.size(), 1u) << log;
+  EXPECT_GE(left[0], 4400) << "steady while the other regions tick";
+}
+
+TEST(HapticEndToEnd, OlderControllerDropsCannotSeePacketsAndShowsTheFault) {
+  // A controller with firmware 2.0.0 (bits 3..7 of byte 2 must be 0) drops every packet that
+  // carries cannot-see bits as corrupt: its watchdog shows the fault pattern (safe), and it obeys
+  // again as soon as the packets carry none.
+  const fs::path dir = temp_dir("haptic_cannot_see_old");
+  Emulator emu(dir, {"--firmware-version", "2.0.0"});
+  LibSerialPort port(emu.port_name(), 38400, steady_clock_ms);
+  HapticSender sender(port, steady_clock_ms);
+  stream(sender, haptic::kMotorLeft, 300ms);
+  stream_blind(sender, 0, haptic::kMotorCentre, 800ms);
+  stream(sender, haptic::kMotorRight, 300ms);
+  sender.send(0, haptic::Pattern::kOff);
+  std::this_thread::sleep_for(100ms);
+  emu.stop();
+  const std::vector<Line> lines = emu.lines();
+  fs::remove_all(dir);
+  std::string log;
+  for (const Line& l : lines) log += l.text + "\n";
+  std::string order;
+  for (const Line& l : lines) {
+    if (l.kind != "out") continue;
+    if (order.empty() || order.back() != static_cast<char>('0' + l.mode)) {
+      order += static_cast<char>('0' + l.mode);
+    }
+  }
+  // Normal (left), watchdog fault while the cannot-see packets are dropped, normal (right), off.
+  EXPECT_NE(order.find(fmt_order({0, 3, 0, 6})), std::string::npos) << order << "\n" << log;
+  ASSERT_FALSE(lines.empty());
+  const std::string& stats = lines.back().text;
+  const auto corrupt = stats.find("corrupt=");
+  ASSERT_NE(corrupt, std::string::npos) << stats;
+  EXPECT_GE(std::stol(stats.substr(corrupt + 8)), 15) << stats;
+}
+
 TEST(HapticEndToEnd, PortGoneGivesOneLineErrorAndSafeState) {
   const fs::path dir = temp_dir("haptic_gone");
   auto emu = std::make_unique<Emulator>(dir);
@@ -235,7 +334,7 @@ TEST(HapticProtocolV2, HostReadsTheBuildAndCountersAtStart) {
   EXPECT_GE(status->packets_ok, 1u) << "the counters come from the controller";
   EXPECT_EQ(status->packets_corrupt, 0u);
   ASSERT_EQ(said.size(), 1u);
-  EXPECT_EQ(said[0].rfind("haptic: controller firmware 2.0.0 build 1234abcd (emulator)", 0), 0u)
+  EXPECT_EQ(said[0].rfind("haptic: controller firmware 2.1.0 build 1234abcd (emulator)", 0), 0u)
       << said[0];
   EXPECT_EQ(said[0].find('\n'), std::string::npos);
   EXPECT_LT(longest, 100.0) << "reading the status must never hold the run loop";
@@ -283,7 +382,7 @@ TEST(HapticProtocolV2, OlderFirmwareGivesAOneLineWarning) {
   EXPECT_NE(said[0].find("firmware 1.9.0"), std::string::npos) << said[0];
   EXPECT_NE(said[0].find("(atmega32u4)"), std::string::npos) << said[0];
   EXPECT_EQ(said[1],
-            "haptic: warning: the controller runs firmware 1.9.0, older than the shipped 2.0.0: "
+            "haptic: warning: the controller runs firmware 1.9.0, older than the shipped 2.1.0: "
             "update it with `glasses flash haptic`");
 }
 

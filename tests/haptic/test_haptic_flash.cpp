@@ -43,9 +43,9 @@ class FlashHaptic : public ::testing::Test {
     old_path_ = std::getenv("PATH") != nullptr ? std::getenv("PATH") : "";
     setenv("PATH", ((dir_ / "bin").string() + ":" + old_path_).c_str(), 1);
     std::ofstream(dir_ / "haptic_avr.hex") << ":00000001FF\n";
-    std::ofstream(dir_ / "haptic_avr.build") << "board=atmega32u4 version=2.0.0 build=5eed0001\n";
+    std::ofstream(dir_ / "haptic_avr.build") << "board=atmega32u4 version=2.1.0 build=5eed0001\n";
     std::ofstream(dir_ / "haptic_sam3x.bin") << "binary";
-    std::ofstream(dir_ / "haptic_sam3x.build") << "board=sam3x8e version=2.0.0 build=5eed0002\n";
+    std::ofstream(dir_ / "haptic_sam3x.build") << "board=sam3x8e version=2.1.0 build=5eed0002\n";
   }
   void TearDown() override {
     setenv("PATH", old_path_.c_str(), 1);
@@ -126,7 +126,7 @@ TEST_F(FlashHaptic, Avr32u4ThroughTheCaterinaBootloaderAndConfirmsTheBuild) {
             std::string::npos)
       << r.out;
   EXPECT_NE(r.out.find("build 5eed0001 (atmega32u4)"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("done: atmega32u4 firmware 2.0.0 build 5eed0001 confirmed"),
+  EXPECT_NE(r.out.find("done: atmega32u4 firmware 2.1.0 build 5eed0001 confirmed"),
             std::string::npos)
       << r.out;
   emu.stop();
@@ -178,7 +178,7 @@ TEST_F(FlashHaptic, DueTouches1200BaudRunsBossacAndConfirms) {
       "bossac", "--usb-port=0", "-p", emu.port_name(),          "-e",
       "-w",     "-v",           "-b", file("haptic_sam3x.bin"), "-R"};
   EXPECT_EQ(recorded("bossac"), expected);
-  EXPECT_NE(r.out.find("done: sam3x8e firmware 2.0.0 build 5eed0002 confirmed"), std::string::npos)
+  EXPECT_NE(r.out.find("done: sam3x8e firmware 2.1.0 build 5eed0002 confirmed"), std::string::npos)
       << r.out;
   emu.stop();
   // The emulated programming port saw the line go to 1200 baud (the erase) and back to 38400

@@ -9,6 +9,14 @@ if(TARGET glasses_sim_scene)
   target_link_libraries(test_sim_scene PRIVATE glasses_sim_scene glasses_ground GTest::gtest_main
     fmt::fmt glasses_warnings)
   gtest_discover_tests(test_sim_scene)
+  # The rig at the glasses' two sensor sizes (sim::set_rig_size, rig.size) against the shipped
+  # calibrations.
+  add_executable(test_sim_rig_size rig_size_test.cpp)
+  target_compile_definitions(test_sim_rig_size PRIVATE
+    GLASSES_CALIB_DEFAULT_DIR="${GLASSES_CALIB_DEFAULT_DIR}")
+  target_link_libraries(test_sim_rig_size PRIVATE glasses_sim_scene glasses_calib GTest::gtest_main
+    glasses_warnings)
+  gtest_discover_tests(test_sim_rig_size)
 
   if(TARGET glasses)
     add_executable(test_sim_render_cli render_cli_test.cpp)
@@ -47,5 +55,12 @@ if(TARGET glasses_sim_eval)
       nlohmann_json::nlohmann_json glasses_warnings)
     add_dependencies(evaluate_sweep_test glasses)
     gtest_discover_tests(evaluate_sweep_test PROPERTIES TIMEOUT 120)
+    # `glasses sim evaluate --size 752x480`: a 3 s walk at the sensor's native size.
+    add_executable(evaluate_native_test evaluate_native_test.cpp)
+    target_compile_definitions(evaluate_native_test PRIVATE GLASSES_BIN="$<TARGET_FILE:glasses>")
+    target_link_libraries(evaluate_native_test PRIVATE GTest::gtest_main fmt::fmt
+      nlohmann_json::nlohmann_json glasses_warnings)
+    add_dependencies(evaluate_native_test glasses)
+    gtest_discover_tests(evaluate_native_test PROPERTIES TIMEOUT 120)
   endif()
 endif()

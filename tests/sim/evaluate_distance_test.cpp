@@ -30,7 +30,10 @@ struct Frames : glasses::eval::testing::EvalFrameFixture {
     d.motors = {false, true, false};
     d.raw_alarm = d.motors;
     d.center_distance_m = logged;
-    if (speak) d.speech = "message";
+    if (speak) {
+      d.speech = "message";
+      d.speech_kind = glasses::feedback::SpeechKind::kDistance;
+    }
     e.add(frame, words, ground, map, kH / 2, d, counts);
   }
 };

@@ -27,8 +27,16 @@ struct Fixture : glasses::eval::testing::EvalFrameFixture {
     glasses::feedback::Decision d;
     d.motors = motors;
     d.raw_alarm = raw.value_or(motors);
+    d.cannot_see = cannot_see;
+    if (speech_kind != glasses::feedback::SpeechKind::kNone) {
+      d.speech = "message";
+      d.speech_kind = speech_kind;
+      d.center_distance_m = 2.0;
+    }
     e.add(frame, words, ground, map, kH / 2, d, counts);
   }
+  std::array<bool, 3> cannot_see{};  ///< the next steps' cue (Decision::cannot_see)
+  glasses::feedback::SpeechKind speech_kind = glasses::feedback::SpeechKind::kNone;
 };
 
 TEST(EvaluateMetrics, TurnOnWithoutTruthWithinHalfASecondIsAFalseAlarm) {
@@ -141,12 +149,14 @@ TEST(EvaluateMetrics, MotorTimeInObstacleFreeStretchesAndCannotSeeAreCountedPerR
   Fixture f;
   ScenarioEvaluator e("t", f.geometry, 20, 200, f.config, 64);
   // Truth in the centre for frames 100..119: frames 90..129 are not obstacle-free (160 are).
-  // Left motor on 30..59; centre on 95..125 (not free time); all three on 150..154; the ground
-  // line is the nominal fallback ("cannot see") in frames 150..169.
+  // Left motor on 30..59; centre on 95..125 (not free time); all three on 150..154; the
+  // cannot-see cue in the right region in frames 150..169 and in the centre in 85..94 (5 of them
+  // free); the ground line is the nominal fallback in 160..169 (counted apart, not the cue).
   for (int i = 0; i < 200; ++i) {
     const bool all = i >= 150 && i < 155;
-    f.ground.source = i >= 150 && i < 170 ? glasses::ground::LineSource::kNominal
+    f.ground.source = i >= 160 && i < 170 ? glasses::ground::LineSource::kNominal
                                           : glasses::ground::LineSource::kFit;
+    f.cannot_see = {false, i >= 85 && i < 95, i >= 150 && i < 170};
     f.step(e, i, {false, i >= 100 && i < 120, false},
            {(i >= 30 && i < 60) || all, (i >= 95 && i < 126) || all, all});
   }
@@ -160,9 +170,16 @@ TEST(EvaluateMetrics, MotorTimeInObstacleFreeStretchesAndCannotSeeAreCountedPerR
   EXPECT_EQ(c.false_alarms_free_region[0], 2);
   EXPECT_EQ(c.false_alarms_free_region[1], 1);
   EXPECT_EQ(c.false_alarms_free_region[2], 1);
-  EXPECT_EQ(c.cannot_see_frames, 20);
-  EXPECT_EQ(c.cannot_see_free_frames, 20);
-  EXPECT_EQ(c.cannot_see_all_motor_frames, 5);
+  EXPECT_EQ(c.cannot_see_frames, 30);
+  EXPECT_EQ(c.cannot_see_region_frames[0], 0);
+  EXPECT_EQ(c.cannot_see_region_frames[1], 10);
+  EXPECT_EQ(c.cannot_see_region_frames[2], 20);
+  EXPECT_EQ(c.cannot_see_free_frames, 25);
+  EXPECT_EQ(c.cannot_see_free_region_frames[1], 5);
+  EXPECT_EQ(c.cannot_see_free_region_frames[2], 20);
+  EXPECT_EQ(c.ground_nominal_frames, 10);
+  EXPECT_EQ(c.all_three_without_cause_frames, 5);
+  EXPECT_EQ(c.unseen_walks, 0) << "not a walk where the ground cannot be seen";
   EXPECT_EQ(c.free_walk_frames, 0);  // truth alarms: not a free walk
   const auto none = glasses::eval::evaluate_targets(c, 0);
   ASSERT_NE(find_target(none, "motor on, free walk"), nullptr);
@@ -170,9 +187,9 @@ TEST(EvaluateMetrics, MotorTimeInObstacleFreeStretchesAndCannotSeeAreCountedPerR
 
   // A free walk of 100 frames: the left motor on in 10 of them, the ground not seen in 6.
   ScenarioEvaluator walk("walk", f.geometry, 20, 100, f.config, 64);
+  f.ground.source = glasses::ground::LineSource::kFit;
   for (int i = 0; i < 100; ++i) {
-    f.ground.source =
-        i < 6 ? glasses::ground::LineSource::kNominal : glasses::ground::LineSource::kFit;
+    f.cannot_see = {false, i < 6, i < 3};
     f.step(walk, i, {false, false, false}, {i >= 40 && i < 50, false, false});
   }
   EvalCounts w = walk.finish();
@@ -247,6 +264,65 @@ TEST(EvaluateMetrics, VisibilityDistanceFollowsTheRigGeometry) {
   const auto* at_2m = find_target(targets, "signalled at >= 2 m");
   ASSERT_NE(at_2m, nullptr);
   EXPECT_EQ(at_2m->measured, "0 of 2");
+}
+
+}  // namespace
+
+namespace {
+
+TEST(EvaluateMetrics, GroundNotVisibleWalksNeedTheCueAndNeverAllThreeMotors) {
+  Fixture f;
+  glasses::eval::EvalOptions unseen;
+  unseen.ground_not_visible = true;
+  // 100 frames: the cue in the centre in 20..89 (70 %), in the left in 20..39; the centre speaks
+  // "Ground not visible" once (not a distance message).
+  ScenarioEvaluator e("plain", f.geometry, 20, 100, f.config, 64, unseen);
+  for (int i = 0; i < 100; ++i) {
+    f.cannot_see = {i >= 20 && i < 40, i >= 20 && i < 90, false};
+    f.speech_kind =
+        i == 22 ? glasses::feedback::SpeechKind::kCannotSee : glasses::feedback::SpeechKind::kNone;
+    f.step(e, i, {false, false, false}, {false, false, false});
+  }
+  const EvalCounts c = e.finish();
+  EXPECT_EQ(c.unseen_walks, 1);
+  EXPECT_EQ(c.unseen_frames, 100);
+  EXPECT_EQ(c.unseen_cue_frames, 70);
+  EXPECT_EQ(c.unseen_cue_region_frames[0], 20);
+  EXPECT_EQ(c.unseen_cue_region_frames[1], 70);
+  EXPECT_EQ(c.cannot_see_messages, 1);
+  EXPECT_TRUE(c.speech.empty()) << "the cue's phrase is no distance message";
+  auto targets = glasses::eval::evaluate_targets(c, 0);
+  const auto* t = find_target(targets, "ground not visible");
+  ASSERT_NE(t, nullptr);
+  EXPECT_TRUE(t->has_data);
+  EXPECT_NEAR(t->value, 0.70, 1e-12);
+  EXPECT_TRUE(t->pass) << t->measured;
+
+  // The same walk with all three motors on (no truth) in 3 frames: missed.
+  ScenarioEvaluator alarmed("plain", f.geometry, 20, 100, f.config, 64, unseen);
+  f.speech_kind = glasses::feedback::SpeechKind::kNone;
+  for (int i = 0; i < 100; ++i) {
+    const bool all = i >= 95 && i < 98;
+    f.cannot_see = {false, i >= 20 && i < 90, false};
+    f.step(alarmed, i, {false, false, false}, {all, all, all});
+  }
+  EvalCounts a = alarmed.finish();
+  EXPECT_EQ(a.unseen_all_three_frames, 3);
+  targets = glasses::eval::evaluate_targets(a, 0);
+  EXPECT_FALSE(find_target(targets, "ground not visible")->pass);
+
+  // Too little cue (40 %): missed; and a walk that is not "ground not visible" gives no data.
+  ScenarioEvaluator faint("plain", f.geometry, 20, 100, f.config, 64, unseen);
+  for (int i = 0; i < 100; ++i) {
+    f.cannot_see = {false, i < 40, false};
+    f.step(faint, i, {false, false, false}, {false, false, false});
+  }
+  targets = glasses::eval::evaluate_targets(faint.finish(), 0);
+  EXPECT_FALSE(find_target(targets, "ground not visible")->pass);
+  ScenarioEvaluator seen("tiles", f.geometry, 20, 100, f.config, 64);
+  for (int i = 0; i < 100; ++i) f.step(seen, i, {false, false, false}, {false, false, false});
+  targets = glasses::eval::evaluate_targets(seen.finish(), 0);
+  EXPECT_FALSE(find_target(targets, "ground not visible")->has_data);
 }
 
 }  // namespace

@@ -108,6 +108,8 @@ void write_log_line(std::ostream& log, int frame, double t_ms, const AidStep& st
                  {"source", ground::to_string(g.source)},
                  {"inliers", g.inlier_ratio}};
   j["motors"] = {{"left", d.motors[0]}, {"center", d.motors[1]}, {"right", d.motors[2]}};
+  j["cannot_see"] = {
+      {"left", d.cannot_see[0]}, {"center", d.cannot_see[1]}, {"right", d.cannot_see[2]}};
   j["center_distance_m"] = d.center_distance_m ? nlohmann::ordered_json(*d.center_distance_m)
                                                : nlohmann::ordered_json(nullptr);
   j["speech"] = d.speech ? nlohmann::ordered_json(*d.speech) : nlohmann::ordered_json(nullptr);

@@ -113,6 +113,7 @@ struct RunTotals {
   int frame_faults = 0;
   std::vector<double> latencies;
   std::array<int, 3> motor_frames{};
+  int cannot_see_frames = 0;  ///< frames with the cannot-see cue in any region
 };
 
 void say_line(LogLevel level, const std::string& line) {
@@ -267,9 +268,9 @@ void print_totals(const RunTotals& totals, std::size_t dropped, int spoken, int 
   std::sort(latencies.begin(), latencies.end());
   std::string line = fmt::format(
       "glasses run: {} frames, {} dropped, motors on (left/centre/right) {}/{}/{} frames, "
-      "median latency {:.2f} ms, {} messages spoken",
+      "cannot see {} frames, median latency {:.2f} ms, {} messages spoken",
       totals.processed, dropped + totals.bad_frames, totals.motor_frames[0], totals.motor_frames[1],
-      totals.motor_frames[2], latencies[latencies.size() / 2], spoken);
+      totals.motor_frames[2], totals.cannot_see_frames, latencies[latencies.size() / 2], spoken);
   if (times_lost > 0) line += fmt::format(", source lost {} times", times_lost);
   if (totals.frame_faults > 0) line += fmt::format(", {} frames failed", totals.frame_faults);
   say_line(LogLevel::kInfo, line);
@@ -520,11 +521,12 @@ int run_aid(const RunArgs& a, const RunExtensions& ext) {
       consecutive_faults = 0;
       const AidStep& step = *processed;
       const feedback::Decision& d = step.decision;
-      haptic->send(d.motors);
+      haptic->send(d.motors, haptic::Pattern::kNormal, d.cannot_see);
       if (d.speech) audio->say(*d.speech);
       const double latency = now_ms() - f.arrival_ms;
       totals.latencies.push_back(latency);
       for (std::size_t i = 0; i < 3; ++i) totals.motor_frames[i] += d.motors[i] ? 1 : 0;
+      totals.cannot_see_frames += d.any_cannot_see() ? 1 : 0;
       ++totals.processed;
       if (log.is_open()) {
         write_log_line(log.stream(), f.index, f.t_ms, step, latency,

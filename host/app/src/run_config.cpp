@@ -114,6 +114,9 @@ const std::map<std::string, Setter>& setters() {
     m["stereo.median"] = GLASSES_FIELD(stereo.median);
     // ground
     m["ground.region_top_fraction"] = GLASSES_FIELD(ground.region_top_fraction);
+    m["ground.map_top_fraction"] = GLASSES_FIELD(ground.map_top_fraction);
+    m["ground.map_max_distance_m"] = GLASSES_FIELD(ground.map_max_distance_m);
+    m["ground.map_min_disparity_px"] = GLASSES_FIELD(ground.map_min_disparity_px);
     m["ground.bin_shift"] = GLASSES_FIELD(ground.bin_shift);
     m["ground.max_disparity_px"] = GLASSES_FIELD(ground.max_disparity_px);
     m["ground.min_cell_count"] = GLASSES_FIELD(ground.min_cell_count);
@@ -150,6 +153,8 @@ const std::map<std::string, Setter>& setters() {
     m["ground.obstacle.obstacle_tolerance_m"] = GLASSES_FIELD(ground.obstacle.obstacle_tolerance_m);
     m["ground.obstacle.dropoff_tolerance_m"] = GLASSES_FIELD(ground.obstacle.dropoff_tolerance_m);
     m["ground.obstacle.min_margin_px"] = GLASSES_FIELD(ground.obstacle.min_margin_px);
+    m["ground.obstacle.far_margin_px"] = GLASSES_FIELD(ground.obstacle.far_margin_px);
+    m["ground.obstacle.line_slope_error"] = GLASSES_FIELD(ground.obstacle.line_slope_error);
     m["ground.obstacle.near_field_m"] = GLASSES_FIELD(ground.obstacle.near_field_m);
     m["ground.obstacle.invalid_block_px"] = GLASSES_FIELD(ground.obstacle.invalid_block_px);
     m["ground.obstacle.invalid_block_fraction"] =
@@ -157,6 +162,12 @@ const std::map<std::string, Setter>& setters() {
     m["ground.obstacle.left_border_margin_px"] =
         GLASSES_FIELD(ground.obstacle.left_border_margin_px);
     m["ground.obstacle.speckle_radius_px"] = GLASSES_FIELD(ground.obstacle.speckle_radius_px);
+    m["ground.obstacle.support_radius_px"] = GLASSES_FIELD(ground.obstacle.support_radius_px);
+    m["ground.obstacle.support_step_px"] = GLASSES_FIELD(ground.obstacle.support_step_px);
+    m["ground.obstacle.support_tolerance_px"] = GLASSES_FIELD(ground.obstacle.support_tolerance_px);
+    m["ground.obstacle.min_support"] = GLASSES_FIELD(ground.obstacle.min_support);
+    m["ground.obstacle.invalid_ground_fraction"] =
+        GLASSES_FIELD(ground.obstacle.invalid_ground_fraction);
     // feedback: its own key table
     for (std::string_view k : feedback::FeedbackConfig::keys()) {
       const std::string key(k);

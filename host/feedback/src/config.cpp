@@ -54,6 +54,46 @@ std::string FeedbackConfig::validate() const {
   if (off_frames < 1 || off_frames > 100) {
     return fmt::format("off_frames must be in 1..100, not {}", off_frames);
   }
+  if (!(unknown_fraction > 0.0 && unknown_fraction <= 1.0)) {
+    return fmt::format("unknown_fraction must be in (0, 1], not {}", unknown_fraction);
+  }
+  if (cannot_see_on_frames < 1 || cannot_see_on_frames > 100) {
+    return fmt::format("cannot_see_on_frames must be in 1..100, not {}", cannot_see_on_frames);
+  }
+  if (cannot_see_off_frames < 1 || cannot_see_off_frames > 100) {
+    return fmt::format("cannot_see_off_frames must be in 1..100, not {}", cannot_see_off_frames);
+  }
+  if (cannot_see_phrase.empty()) return "speech.cannot_see must not be empty";
+  if (!(cannot_see_rearm_ms >= 100.0 && cannot_see_rearm_ms <= 600000.0)) {
+    return fmt::format("speech.cannot_see_rearm_ms must be in [100, 600000], not {}",
+                       cannot_see_rearm_ms);
+  }
+  if (hazard_rule != "fraction" && hazard_rule != "metric" && hazard_rule != "both") {
+    return fmt::format("hazard.rule must be fraction, metric or both, not '{}'", hazard_rule);
+  }
+  if (hazard_min_pixels < 1 || hazard_min_pixels > 10000) {
+    return fmt::format("hazard.min_pixels must be in 1..10000, not {}", hazard_min_pixels);
+  }
+  if (!(hazard_min_width_m >= 0.0 && hazard_min_width_m <= 2.0)) {
+    return fmt::format("hazard.min_width_m must be in [0, 2], not {}", hazard_min_width_m);
+  }
+  if (!(hazard_min_extent_m >= 0.0 && hazard_min_extent_m <= 2.0)) {
+    return fmt::format("hazard.min_extent_m must be in [0, 2], not {}", hazard_min_extent_m);
+  }
+  if (hazard_confirm_frames < 1 || hazard_confirm_frames > 31) {
+    return fmt::format("hazard.confirm_frames must be in 1..31, not {}", hazard_confirm_frames);
+  }
+  if (hazard_confirm_hits < 1 || hazard_confirm_hits > hazard_confirm_frames) {
+    return fmt::format("hazard.confirm_hits must be in 1..hazard.confirm_frames ({}), not {}",
+                       hazard_confirm_frames, hazard_confirm_hits);
+  }
+  if (!(hazard_max_speed_mps > 0.0 && hazard_max_speed_mps <= 50.0)) {
+    return fmt::format("hazard.max_speed_mps must be in (0, 50], not {}", hazard_max_speed_mps);
+  }
+  if (!(hazard_disparity_error_px >= 0.0 && hazard_disparity_error_px <= 10.0)) {
+    return fmt::format("hazard.disparity_error_px must be in [0, 10], not {}",
+                       hazard_disparity_error_px);
+  }
   if (distance_min_pixels < 1) {
     return fmt::format("distance_min_pixels must be >= 1, not {}", distance_min_pixels);
   }
@@ -82,8 +122,8 @@ std::string FeedbackConfig::validate() const {
   return {};
 }
 
-const std::array<std::string_view, 21>& FeedbackConfig::keys() {
-  static const std::array<std::string_view, 21> k = {"region.left",
+const std::array<std::string_view, 34>& FeedbackConfig::keys() {
+  static const std::array<std::string_view, 34> k = {"region.left",
                                                      "region.centre",
                                                      "region.right",
                                                      "alarm_fraction",
@@ -103,7 +143,20 @@ const std::array<std::string_view, 21>& FeedbackConfig::keys() {
                                                      "speech.camera_back",
                                                      "speech.nominal_calibration",
                                                      "distance_percentile",
-                                                     "distance_filter_frames"};
+                                                     "distance_filter_frames",
+                                                     "unknown_fraction",
+                                                     "cannot_see_on_frames",
+                                                     "cannot_see_off_frames",
+                                                     "speech.cannot_see",
+                                                     "speech.cannot_see_rearm_ms",
+                                                     "hazard.min_pixels",
+                                                     "hazard.min_width_m",
+                                                     "hazard.min_extent_m",
+                                                     "hazard.confirm_hits",
+                                                     "hazard.confirm_frames",
+                                                     "hazard.max_speed_mps",
+                                                     "hazard.disparity_error_px",
+                                                     "hazard.rule"};
   return k;
 }
 
@@ -140,6 +193,32 @@ std::string FeedbackConfig::set(std::string_view key, std::string_view value) {
     } else {
       return bad("true or false");
     }
+  } else if (key == "unknown_fraction") {
+    if (!parse_double(value, d)) return bad("a number");
+    unknown_fraction = d;
+  } else if (key == "cannot_see_on_frames" || key == "cannot_see_off_frames") {
+    if (!parse_int(value, n)) return bad("an integer");
+    (key == "cannot_see_on_frames" ? cannot_see_on_frames : cannot_see_off_frames) = n;
+  } else if (key == "hazard.rule") {
+    hazard_rule = value;
+  } else if (key == "speech.cannot_see") {
+    cannot_see_phrase = value;
+  } else if (key == "speech.cannot_see_rearm_ms") {
+    if (!parse_double(value, d)) return bad("a number");
+    cannot_see_rearm_ms = d;
+  } else if (key == "hazard.min_width_m" || key == "hazard.min_extent_m" ||
+             key == "hazard.max_speed_mps" || key == "hazard.disparity_error_px") {
+    if (!parse_double(value, d)) return bad("a number");
+    if (key == "hazard.min_width_m") hazard_min_width_m = d;
+    if (key == "hazard.min_extent_m") hazard_min_extent_m = d;
+    if (key == "hazard.max_speed_mps") hazard_max_speed_mps = d;
+    if (key == "hazard.disparity_error_px") hazard_disparity_error_px = d;
+  } else if (key == "hazard.min_pixels" || key == "hazard.confirm_hits" ||
+             key == "hazard.confirm_frames") {
+    if (!parse_int(value, n)) return bad("an integer");
+    if (key == "hazard.min_pixels") hazard_min_pixels = n;
+    if (key == "hazard.confirm_hits") hazard_confirm_hits = n;
+    if (key == "hazard.confirm_frames") hazard_confirm_frames = n;
   } else if (key == "distance_percentile") {
     if (!parse_double(value, d)) return bad("a number");
     distance_percentile = d;

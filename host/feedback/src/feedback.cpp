@@ -34,6 +34,7 @@ void count_regions(const FeedbackConfig& config, const ground::ObstacleMap& map,
   const auto obstacle = static_cast<std::uint8_t>(ground::Label::kObstacle);
   const auto dropoff = static_cast<std::uint8_t>(ground::Label::kDropOff);
   const auto outside = static_cast<std::uint8_t>(ground::Label::kOutside);
+  const auto unknown = static_cast<std::uint8_t>(ground::Label::kUnknown);
   const bool count_dropoff = config.dropoff_is_obstacle;
   for (std::size_t i = 0; i < 3; ++i) {
     const Region& r = config.regions[i];
@@ -47,6 +48,7 @@ void count_regions(const FeedbackConfig& config, const ground::ObstacleMap& map,
         if (v == outside) continue;
         ++c.analysed;
         if (v == obstacle || (count_dropoff && v == dropoff)) ++c.hazard;
+        if (v == unknown) ++c.unknown;
       }
     }
     out[i] = c;
@@ -138,6 +140,45 @@ bool Persistence::update(bool alarm) {
   return state_;
 }
 
+CannotSeeCue::CannotSeeCue(const FeedbackConfig& config)
+    : unknown_fraction_(config.unknown_fraction),
+      rearm_ms_(config.cannot_see_rearm_ms),
+      phrase_(config.cannot_see_phrase),
+      state_{Persistence(config.cannot_see_on_frames, config.cannot_see_off_frames),
+             Persistence(config.cannot_see_on_frames, config.cannot_see_off_frames),
+             Persistence(config.cannot_see_on_frames, config.cannot_see_off_frames)} {}
+
+void CannotSeeCue::reset() {
+  for (Persistence& p : state_) p.reset();
+  pending_ = false;
+  was_on_ = false;
+  ever_on_ = false;
+  last_on_ms_ = 0.0;
+}
+
+void CannotSeeCue::update(const std::array<RegionCounts, 3>& counts, double t_ms, Decision& d) {
+  for (std::size_t i = 0; i < 3; ++i) {
+    d.unknown_fraction[i] = counts[i].unknown_fraction();
+    const bool blind = counts[i].analysed > 0 && d.unknown_fraction[i] >= unknown_fraction_;
+    // A confirmed obstacle in the part of the region that can be seen still alarms and wins: the
+    // region shows its motor, not the cue (a missed obstacle is the worst failure).
+    d.cannot_see[i] = state_[i].update(blind) && !d.motors[i];
+  }
+  const bool on = d.any_cannot_see();
+  // The phrase is owed when the cue starts for the first time or after it was off in every
+  // region for rearm_ms; it is spoken in the first frame of the cue without another message.
+  if (on && !was_on_ && (!ever_on_ || t_ms - last_on_ms_ >= rearm_ms_)) pending_ = true;
+  was_on_ = on;
+  if (!on) return;
+  ever_on_ = true;
+  last_on_ms_ = t_ms;
+  if (pending_ && !d.speech) {
+    d.speech = phrase_;
+    d.speech_kind = SpeechKind::kCannotSee;
+    pending_ = false;
+  }
+}
+
 namespace {
 
 const FeedbackConfig& checked(const FeedbackConfig& c) {
@@ -153,14 +194,29 @@ Feedback::Feedback(const FeedbackConfig& config)
                    Persistence(config.on_frames, config.off_frames),
                    Persistence(config.on_frames, config.off_frames)},
       speech_(config),
-      distance_filter_(config.distance_filter_frames) {}
+      distance_filter_(config.distance_filter_frames),
+      hazard_tracker_(config),
+      cannot_see_(config) {}
 
 Decision Feedback::update(const ground::ObstacleMap& map, double t_ms) {
   count_regions(config_, map, counts_);
   Decision d;
+  // Hazards in metres and over time (docs/feedback.md, "Hazards"); a map without camera cannot be
+  // measured in metres and falls back to the hazard fraction.
+  const bool fraction_only = config_.hazard_rule == "fraction";
+  const bool both = config_.hazard_rule == "both";
+  const bool metric = !fraction_only && hazard_finder_.find(config_, map);
+  std::array<bool, 3> confirmed{};
+  if (metric) {
+    hazard_tracker_.update(hazard_finder_.blobs(), t_ms, map.camera);
+    confirmed = hazard_tracker_.region_alarms();
+  } else {
+    hazard_tracker_.reset();
+  }
   for (std::size_t i = 0; i < 3; ++i) {
     d.fraction[i] = counts_[i].fraction();
-    d.raw_alarm[i] = counts_[i].analysed > 0 && d.fraction[i] > config_.alarm_fraction;
+    const bool by_fraction = counts_[i].analysed > 0 && d.fraction[i] > config_.alarm_fraction;
+    d.raw_alarm[i] = !metric ? by_fraction : (both ? by_fraction && confirmed[i] : confirmed[i]);
     d.motors[i] = persistence_[i].update(d.raw_alarm[i]);
   }
   // Room for every pixel of the centre region: allocates on the first frame of a size only.
@@ -178,13 +234,17 @@ Decision Feedback::update(const ground::ObstacleMap& map, double t_ms) {
   if (speech_.episode_starts(d.motors[kCentre], t_ms)) distance_filter_.reset();
   d.center_distance_m = distance_filter_.update(d.center_distance_frame_m);
   d.speech = speech_.update(d.motors[kCentre], d.center_distance_m, t_ms);
+  if (d.speech) d.speech_kind = SpeechKind::kDistance;
+  cannot_see_.update(counts_, t_ms, d);
   return d;
 }
 
 void Feedback::reset() {
   for (Persistence& p : persistence_) p.reset();
+  hazard_tracker_.reset();
   speech_.reset();
   distance_filter_.reset();
+  cannot_see_.reset();
 }
 
 }  // namespace glasses::feedback

@@ -220,9 +220,10 @@ std::optional<haptic::StatusReport> query_controller_status(SerialPort& port, Cl
 HapticSender::HapticSender(SerialPort& port, ClockMs clock, double keepalive_ms)
     : port_(port), clock_(std::move(clock)), keepalive_ms_(keepalive_ms) {}
 
-void HapticSender::send(std::uint8_t motors, haptic::Pattern pattern) {
+void HapticSender::send(std::uint8_t motors, haptic::Pattern pattern, std::uint8_t cannot_see) {
   cmd_.motors = static_cast<std::uint8_t>(motors & haptic::kMotorMask);
   cmd_.pattern = pattern;
+  cmd_.cannot_see = static_cast<std::uint8_t>(cannot_see & ~motors & haptic::kMotorMask);
   transmit();
 }
 
@@ -354,10 +355,12 @@ class SenderLink final : public HapticLink {
       : port_(std::move(port)), sender_(*port_, clock), emulator_(emulator) {
     if (status_listener) watch_.emplace(std::move(clock), std::move(*status_listener));
   }
-  void send(const std::array<bool, 3>& motors, haptic::Pattern pattern) override {
-    sender_.send(
-        static_cast<std::uint8_t>((motors[0] ? 1 : 0) | (motors[1] ? 2 : 0) | (motors[2] ? 4 : 0)),
-        pattern);
+  void send(const std::array<bool, 3>& motors, haptic::Pattern pattern,
+            const std::array<bool, 3>& cannot_see) override {
+    const auto bits = [](const std::array<bool, 3>& b) {
+      return static_cast<std::uint8_t>((b[0] ? 1 : 0) | (b[1] ? 2 : 0) | (b[2] ? 4 : 0));
+    };
+    sender_.send(bits(motors), pattern, bits(cannot_see));
     if (watch_) watch_->step(sender_);
   }
   void tick() override {
@@ -383,7 +386,7 @@ class SenderLink final : public HapticLink {
 
 class NullLink final : public HapticLink {
  public:
-  void send(const std::array<bool, 3>&, haptic::Pattern) override {}
+  void send(const std::array<bool, 3>&, haptic::Pattern, const std::array<bool, 3>&) override {}
   void tick() override {}
   [[nodiscard]] bool ok() const override { return true; }
   [[nodiscard]] std::string error() const override { return {}; }

@@ -52,6 +52,9 @@ struct Checker {
 std::optional<ConfigIssue> GroundConfig::validate() const {
   Checker c;
   c.range("region_top_fraction", region_top_fraction, 0, 0.95, false, false);
+  c.closed("map_top_fraction", map_top_fraction, 0, region_top_fraction);
+  c.range("map_max_distance_m", map_max_distance_m, 0, 1000, true, false);
+  c.closed("map_min_disparity_px", map_min_disparity_px, 0, 1000);
   c.closed("bin_shift", bin_shift, 0, 3);
   c.closed("max_disparity_px", max_disparity_px, 2, 4000);
   c.closed("min_cell_count", min_cell_count, 1, 10000);
@@ -86,11 +89,22 @@ std::optional<ConfigIssue> GroundConfig::validate() const {
           true, false);
   c.range("obstacle.dropoff_tolerance_m", obstacle.dropoff_tolerance_m, 0, 10, true, false);
   c.closed("obstacle.min_margin_px", obstacle.min_margin_px, 0, 16);
+  c.closed("obstacle.far_margin_px", obstacle.far_margin_px, 0, 16);
+  c.closed("obstacle.line_slope_error", obstacle.line_slope_error, 0, 1);
   c.range("obstacle.near_field_m", obstacle.near_field_m, 0, 1000, true, false);
   c.closed("obstacle.invalid_block_px", obstacle.invalid_block_px, 4, 256);
   c.range("obstacle.invalid_block_fraction", obstacle.invalid_block_fraction, 0, 1, true, false);
   c.closed("obstacle.left_border_margin_px", obstacle.left_border_margin_px, -1, 256);
   c.closed("obstacle.speckle_radius_px", obstacle.speckle_radius_px, 0, 16);
+  c.closed("obstacle.support_radius_px", obstacle.support_radius_px, 0, 16);
+  // At most 15 x 15 samples (DisparityConfidence counts in 8 bits of 255); not used when off.
+  if (obstacle.support_radius_px > 0) {
+    c.closed("obstacle.support_step_px", obstacle.support_step_px,
+             std::max((obstacle.support_radius_px + 6) / 7, 1), obstacle.support_radius_px);
+  }
+  c.closed("obstacle.support_tolerance_px", obstacle.support_tolerance_px, 0, 16);
+  c.closed("obstacle.min_support", obstacle.min_support, 0, 1);
+  c.closed("obstacle.invalid_ground_fraction", obstacle.invalid_ground_fraction, 0, 1);
   return c.issue;
 }
 
@@ -116,6 +130,25 @@ static int max_word_of(const GroundConfig& c) {
   return std::clamp(static_cast<int>(std::lround(c.max_disparity_px * 8)) + 1, 2, 0xFFFF);
 }
 
+/// First row of the obstacle map: from the search region's top upwards while the nominal ground
+/// point of the row is below the horizon, at most map_max_distance_m ahead and its disparity at
+/// least map_min_disparity_px (all three only get worse upwards), and not above map_top_fraction.
+static int map_top_of(const CameraGeometry& g, const GroundConfig& c, int region_top) {
+  const GroundLine nominal = nominal_ground_line(g);
+  const int limit =
+      std::clamp(static_cast<int>(std::lround(c.map_top_fraction * g.height)), 0, region_top);
+  int top = region_top;
+  while (top > limit) {
+    const int v = top - 1;
+    const double depression = ray_depression_rad(g, v);
+    if (!(depression > 0)) break;
+    if (g.height_m / std::tan(depression) > c.map_max_distance_m) break;
+    if (nominal.at(v) < c.map_min_disparity_px) break;
+    top = v;
+  }
+  return top;
+}
+
 static const GroundConfig& checked(const CameraGeometry& g, const GroundConfig& c) {
   g.validate();
   c.check();
@@ -129,6 +162,7 @@ GroundDetector::GroundDetector(const CameraGeometry& geometry, const GroundConfi
       region_top_(
           std::clamp(static_cast<int>(std::lround(config.region_top_fraction * geometry.height)), 0,
                      geometry.height - 1)),
+      map_top_(map_top_of(geometry, config, region_top_)),
       cell_radius_bins_(static_cast<int>(std::lround(config.cell_radius_px * 8)) >>
                         config.bin_shift),
       nominal_(nominal_ground_line(geometry)),
@@ -260,7 +294,7 @@ const GroundResult& GroundDetector::process(const cv::Mat& disparity, ObstacleMa
   r.b = line.b;
 
   // 4. Obstacle map.
-  mapper_.build(*work_, region_top_, line, r.height_m, config_.obstacle, map, applied);
+  mapper_.build(*work_, map_top_, line, r.height_m, config_.obstacle, map, applied, region_top_);
   map.rotated = r.rotated;
   map.roll_rad = applied;
   map.labels.copyTo(prev_labels_);

@@ -19,7 +19,7 @@ ObstacleMapper::ObstacleMapper(const CameraGeometry& g, int max_word) : geometry
   }
   obstacle_word_.assign(g.height, 0);
   dropoff_word_.assign(g.height, 0);
-  invalid_label_.assign(g.width, 0);
+  zero_row_.assign(g.width, 0);
 }
 
 namespace {
@@ -93,7 +93,7 @@ void ObstacleMapper::remove_speckles(ObstacleMap& map, int region_top, int r) {
 
 void ObstacleMapper::build(const cv::Mat& disp, int region_top, const GroundLine& line,
                            double height_m, const ObstacleConfig& cfg, ObstacleMap& map,
-                           double roll_rad) {
+                           double roll_rad, int fit_top) {
   const int w = geometry_.width, h = geometry_.height;
   if (disp.type() != CV_16UC1 || disp.cols != w || disp.rows != h) {
     throw Error("obstacle map: disparity must be CV_16UC1 of the geometry's size");
@@ -110,12 +110,22 @@ void ObstacleMapper::build(const cv::Mat& disp, int region_top, const GroundLine
   // Per-row thresholds. A pixel with disparity d on row v, where the ground has disparity g, lies
   // on the viewing ray at g / d of the distance to the ground point, i.e. H = h (1 - g / d) above
   // the plane: H > tol  <=>  d > g / (1 - tol / h); H < -drop  <=>  d < g / (1 + drop / h).
+  // Tolerance per distance: the disparity noise sigma_d is about constant in pixels, i.e. grows
+  // in depth as Z^2 sigma_d / (f B) and in height as h sigma_d / g (the ray descends h / Z_g per
+  // metre of depth), so the height tolerance is max(tol, h m / g) with the margin m = k sigma_d
+  // (min_margin_px): the thresholds below, exactly. Rows above the region the line was fitted on
+  // (the far region) see the line extrapolated; its slope error grows the margin linearly with the
+  // rows above the fitted region.
   const double up = 1.0 - cfg.obstacle_tolerance_m / height_m;
   const double down = 1.0 + cfg.dropoff_tolerance_m / height_m;
+  const int fitted_top = fit_top < 0 ? region_top : std::clamp(fit_top, 0, h);
+  const double margin_per_row = cfg.line_slope_error * std::abs(line.a);
   for (int v = region_top; v < h; ++v) {
     const double g = line.at(v);
-    const double obs = std::max(up > 0 ? g / up : 1e9, g + cfg.min_margin_px);
-    const double drop = std::min(g / down, g - cfg.min_margin_px);
+    const double margin =
+        v >= fitted_top ? cfg.min_margin_px : cfg.far_margin_px + margin_per_row * (fitted_top - v);
+    const double obs = std::max(up > 0 ? g / up : 1e9, g + margin);
+    const double drop = std::min(g / down, g - margin);
     obstacle_word_[v] = static_cast<int>(std::clamp(std::floor(8.0 * obs), -1.0, 70000.0));
     dropoff_word_[v] = static_cast<int>(std::clamp(std::ceil(8.0 * drop), 0.0, 70000.0));
   }
@@ -128,10 +138,11 @@ void ObstacleMapper::build(const cv::Mat& disp, int region_top, const GroundLine
   } else if (line.b >= g_near) {
     near_top_ = region_top;
   }
-  near_top_ = std::clamp(near_top_, region_top, h);
+  // Not above the fitted region: the far region (extrapolated line, low texture far away) keeps
+  // its invalid pixels kUnknown, as before it was mapped.
+  near_top_ = std::clamp(near_top_, std::max(region_top, fitted_top), h);
   const int bs = std::max(cfg.invalid_block_px, 4);
   const int blocks = (w + bs - 1) / bs;
-  invalid_label_.resize(w);  // no-op after the first frame
 
   for (int v = 0; v < region_top; ++v) {
     std::memset(map.labels.ptr<std::uint8_t>(v), static_cast<int>(Label::kOutside), w);
@@ -141,30 +152,28 @@ void ObstacleMapper::build(const cv::Mat& disp, int region_top, const GroundLine
   constexpr auto kObs = static_cast<std::uint8_t>(Label::kObstacle);
   constexpr auto kDrop = static_cast<std::uint8_t>(Label::kDropOff);
   constexpr auto kUnk = static_cast<std::uint8_t>(Label::kUnknown);
-  // Label of an invalid pixel per column: kObstacle inside a flagged near-field block, else
-  // kUnknown.
-  std::uint8_t* inv = invalid_label_.data();
-  std::memset(inv, kUnk, w);
+
+  // Confidence (docs/ground.md, "Confidence"): the local support of each valid pixel; a pixel
+  // below min_support is untrusted and becomes kUnknown. Invalid pixels have confidence 0.
+  const bool use_confidence = cfg.support_radius_px > 0;
+  std::uint8_t min_confidence = 0;
+  if (use_confidence) {
+    SupportWindow window;
+    window.radius_px = cfg.support_radius_px;
+    window.step_px = std::clamp(cfg.support_step_px, 1, cfg.support_radius_px);
+    window.tolerance_words = static_cast<int>(std::lround(8.0 * cfg.support_tolerance_px));
+    confidence_.compute(disp, region_top, window, map.confidence);
+    min_confidence =
+        static_cast<std::uint8_t>(std::clamp(std::lround(255.0 * cfg.min_support), 0L, 255L));
+  } else {
+    map.confidence.release();
+  }
+  zero_row_.resize(static_cast<std::size_t>(w));  // no-op after the first frame
+
   for (int v = region_top; v < h; ++v) {
-    if (v >= near_top_ && (v - near_top_) % bs == 0) {
-      // New block row: count the invalid pixels of rows [v, v + bs), flag the mostly invalid
-      // blocks.
-      const int v1 = std::min(v + bs, h);
-      for (int b = 0; b < blocks; ++b) {
-        const int u0 = b * bs, u1 = std::min(u0 + bs, w);
-        int pixels = 0, invalid = 0;
-        for (int r = v; r < v1; ++r) {
-          const std::uint16_t* p = disp.ptr<std::uint16_t>(r);
-          for (int u = u0; u < u1; ++u) {
-            pixels += p[u] != kOutsideWord;
-            invalid += p[u] == 0;
-          }
-        }
-        const bool flag = pixels >= bs * bs / 4 && invalid >= cfg.invalid_block_fraction * pixels;
-        std::memset(inv + u0, flag ? kObs : kUnk, u1 - u0);
-      }
-    }
     const std::uint16_t* p = disp.ptr<std::uint16_t>(v);
+    const std::uint8_t* conf =
+        use_confidence ? map.confidence.ptr<std::uint8_t>(v) : zero_row_.data();
     std::uint8_t* out = map.labels.ptr<std::uint8_t>(v);
     // Thresholds clamped to the word range; branch-free selects so that the loop vectorises.
     const std::uint16_t ow = static_cast<std::uint16_t>(std::clamp(obstacle_word_[v], 0, 0xFFFF));
@@ -174,9 +183,78 @@ void ObstacleMapper::build(const cv::Mat& disp, int region_top, const GroundLine
       const std::uint16_t x = p[u];
       std::uint8_t l = (x > ow || all_obstacle) ? kObs : kGnd;
       l = x < dw ? kDrop : l;
-      l = x == 0 ? inv[u] : l;
+      l = x == 0 ? kUnk : l;
+      l = conf[u] < min_confidence ? kUnk : l;  // untrusted (min_confidence 0: never)
       l = x == kOutsideWord ? kOut : l;
       out[u] = l;
+    }
+  }
+
+  // Near-field invalid blocks (seed 001, section 7: uniform or transparent surfaces give large
+  // holes): a block of bs x bs pixels from near_top_ down that is mostly invalid is an obstacle
+  // only where the evidence says so: the block below it (nearer, same columns) is mostly trusted
+  // (its ground, or whatever it shows, ends there: how a drop-off's far side or a close uniform
+  // object looks), or is such an obstacle block itself. Elsewhere (a plain floor, the holes of
+  // weak texture) its invalid pixels stay kUnknown. Decided from the bottom up.
+  if (near_top_ < h) {
+    const int block_rows = (h - near_top_ + bs - 1) / bs;
+    const std::size_t cells =
+        static_cast<std::size_t>(block_rows) * static_cast<std::size_t>(blocks);
+    const std::size_t most =
+        static_cast<std::size_t>((h + bs - 1) / bs) * static_cast<std::size_t>(blocks);
+    if (block_pixels_.size() < most) {  // the first frame only
+      block_pixels_.resize(most);
+      block_invalid_.resize(most);
+      block_trusted_.resize(most);
+      block_obstacle_.resize(most);
+    }
+    for (int br = 0; br < block_rows; ++br) {
+      const int v0 = near_top_ + br * bs, v1 = std::min(v0 + bs, h);
+      for (int b = 0; b < blocks; ++b) {
+        const int u0 = b * bs, u1 = std::min(u0 + bs, w);
+        int pixels = 0, invalid = 0, trusted = 0;
+        for (int r = v0; r < v1; ++r) {
+          const std::uint16_t* p = disp.ptr<std::uint16_t>(r);
+          const std::uint8_t* l = map.labels.ptr<std::uint8_t>(r);
+          for (int u = u0; u < u1; ++u) {
+            pixels += p[u] != kOutsideWord;
+            invalid += p[u] == 0;
+            trusted += l[u] != kUnk && l[u] != kOut;
+          }
+        }
+        const std::size_t i = static_cast<std::size_t>(br) * blocks + b;
+        block_pixels_[i] = pixels;
+        block_invalid_[i] = invalid;
+        block_trusted_[i] = trusted;
+      }
+    }
+    for (int br = block_rows - 1; br >= 0; --br) {
+      for (int b = 0; b < blocks; ++b) {
+        const std::size_t i = static_cast<std::size_t>(br) * blocks + b;
+        const int pixels = block_pixels_[i];
+        const bool mostly_invalid =
+            pixels >= bs * bs / 4 && block_invalid_[i] >= cfg.invalid_block_fraction * pixels;
+        bool evidence = cfg.invalid_ground_fraction <= 0;
+        if (br + 1 < block_rows) {
+          const std::size_t below = i + static_cast<std::size_t>(blocks);
+          evidence = evidence || block_obstacle_[below] != 0 ||
+                     (block_pixels_[below] > 0 &&
+                      block_trusted_[below] >= cfg.invalid_ground_fraction * block_pixels_[below]);
+        }
+        block_obstacle_[i] = static_cast<std::uint8_t>(mostly_invalid && evidence);
+      }
+    }
+    for (std::size_t i = 0; i < cells; ++i) {
+      if (block_obstacle_[i] == 0) continue;
+      const int br = static_cast<int>(i / static_cast<std::size_t>(blocks));
+      const int b = static_cast<int>(i % static_cast<std::size_t>(blocks));
+      const int v0 = near_top_ + br * bs, v1 = std::min(v0 + bs, h);
+      const int u0 = b * bs, u1 = std::min(u0 + bs, w);
+      for (int r = v0; r < v1; ++r) {
+        const std::uint16_t* p = disp.ptr<std::uint16_t>(r);
+        std::uint8_t* l = map.labels.ptr<std::uint8_t>(r);
+        for (int u = u0; u < u1; ++u) l[u] = p[u] == 0 ? kObs : l[u];
+      }
     }
   }
 

@@ -3,7 +3,7 @@
 // it opens a pty pair, prints "pty <slave path>" on stdout, feeds every byte that arrives on the
 // master side to glasses::haptic::Controller with a millisecond clock, and records the motor
 // outputs with timestamps:
-//   rx <t_ms> seq=<n> motors=<bits> pattern=<n>   every valid packet
+//   rx <t_ms> motors=<bits> mode=<n> cannot_see=<bits>   every valid packet
 //   out <t_ms> motors=<bits> mode=<n> <name>      every change of the motor outputs or mode
 //                                                 (name: normal, fault, test, watchdog,
 //                                                 lost_camera, waiting, off)
@@ -19,7 +19,10 @@
 // firmware does (a host that opens the port later would not see that one on real hardware). With
 // --protocol 1 it behaves like a version 1 controller: it never writes, and counts status requests
 // as corrupt frames. --firmware-version X.Y.Z and --build-id HEX set what it reports (defaults: the
-// tree's kFirmwareVersion, build id 0), --board avr|sam3x|emulator the board it reports.
+// tree's kFirmwareVersion, build id 0), --board avr|sam3x|emulator the board it reports. A firmware
+// version older than 2.1.0 also behaves like that firmware for motor commands: a packet with byte
+// 2's "cannot see" bits (3..5) set is dropped as a corrupt frame, as 2.0.0 did (bits 3..7 must
+// be 0).
 // It stops when stdin reaches end of file, on SIGTERM/SIGINT, or after --duration-ms.
 #include <fcntl.h>
 #include <poll.h>
@@ -34,6 +37,7 @@
 #include <cstring>
 #include <string>
 
+#include "glasses/haptic/cobs.hpp"
 #include "glasses/haptic/controller.hpp"
 
 namespace {
@@ -104,6 +108,40 @@ long speed_of(speed_t s) {
       return static_cast<long>(s);
   }
 }
+
+/// Firmware before 2.1.0 required byte 2's bits 3..7 of a motor command to be 0. This framer
+/// sits before the controller and turns such a frame into a corrupt one (one byte that is no
+/// valid COBS frame), so the controller counts and drops it as that firmware did.
+class Pre21Filter {
+ public:
+  /// Feeds one byte; calls `to_controller(byte)` for each byte the controller should see.
+  template <typename Sink>
+  void push(uint8_t byte, Sink&& to_controller) {
+    if (byte != 0) {
+      if (len_ < sizeof buf_) buf_[len_] = byte;
+      ++len_;
+      return;
+    }
+    uint8_t payload[glasses::haptic::kMaxFrame];
+    const size_t n =
+        len_ <= sizeof buf_ ? glasses::haptic::cobs_decode(buf_, len_, payload, sizeof payload) : 0;
+    const bool carries_cannot_see = n == glasses::haptic::kPayloadSize &&
+                                    payload[0] == glasses::haptic::kCommandVersion &&
+                                    (payload[2] & glasses::haptic::kCannotSeeMask) != 0;
+    if (carries_cannot_see) {
+      to_controller(0x05);  // a COBS code that overruns: corrupt
+    } else {
+      for (size_t i = 0; i < len_ && i < sizeof buf_; ++i) to_controller(buf_[i]);
+      for (size_t i = sizeof buf_; i < len_; ++i) to_controller(0x01);  // keep the overflow
+    }
+    to_controller(0);
+    len_ = 0;
+  }
+
+ private:
+  uint8_t buf_[glasses::haptic::kMaxFrame] = {};
+  size_t len_ = 0;
+};
 
 }  // namespace
 
@@ -191,6 +229,8 @@ int main(int argc, char** argv) {
   std::fprintf(log, "start %.3f\n",
                std::chrono::duration<double, std::milli>(t0.time_since_epoch()).count());
   glasses::haptic::Controller ctl(now_ms());
+  const bool pre21 = glasses::haptic::compare_versions(build.version, {2, 1, 0}) < 0;
+  Pre21Filter pre21_filter;
   ctl.set_identity(build, glasses::haptic::ResetCause::kPowerOn, 0);
   // The firmware sends a report after every start; a host that opens the port later never sees it
   // (a USB-UART adapter drops what arrives while its port is closed), so only on request.
@@ -209,11 +249,15 @@ int main(int argc, char** argv) {
       for (ssize_t i = 0; i < got; ++i) {
         const uint32_t ok_before = ctl.stats().packets_ok;
         const uint32_t requests_before = ctl.stats().requests;
-        ctl.on_byte(buf[i], t);
+        if (pre21) {
+          pre21_filter.push(buf[i], [&ctl, t](uint8_t b) { ctl.on_byte(b, t); });
+        } else {
+          ctl.on_byte(buf[i], t);
+        }
         if (ctl.stats().packets_ok != ok_before) {
           // Report the packet as the controller saw it (motors/pattern via mode).
-          std::fprintf(log, "rx %u motors=%u mode=%u\n", t, ctl.commanded_motors(),
-                       static_cast<unsigned>(ctl.mode()));
+          std::fprintf(log, "rx %u motors=%u mode=%u cannot_see=%u\n", t, ctl.commanded_motors(),
+                       static_cast<unsigned>(ctl.mode()), ctl.commanded_cannot_see());
         }
         if (ctl.stats().requests != requests_before && protocol >= 2) {
           std::fprintf(log, "request %u\n", t);

@@ -40,7 +40,7 @@ double seconds_since(Clock::time_point t0) {
 struct EvaluateArgs {
   std::vector<std::string> scenarios;
   std::string engine = "fast", config, json, log, video, audio = "none";
-  std::string sweep, rig_calibration;
+  std::string sweep, rig_calibration, size;
   int threads = 1;
   int max_frames = 0;
   bool fail_on_miss = false;
@@ -153,6 +153,7 @@ eval::ScenarioResult evaluate_scenario(const EvaluateArgs& a, const RunConfig& c
                                        feedback::AudioOutput* audio) {
   const auto t_start = Clock::now();
   const std::string file = scenario->path.empty() ? scenario->name : scenario->path;
+  const bool ground_not_visible = eval::ground_not_visible(*scenario);
   sim::Renderer renderer(std::move(scenario));
   const bool truth_words = a.engine == "truth";
   AidOptions options;
@@ -172,6 +173,7 @@ eval::ScenarioResult evaluate_scenario(const EvaluateArgs& a, const RunConfig& c
   if (a.max_frames > 0) count = std::min(count, a.max_frames);
   eval::EvalOptions eval_options;
   eval_options.obstacle_tolerance_m = config.ground.obstacle.obstacle_tolerance_m;
+  eval_options.ground_not_visible = ground_not_visible;
   eval::ScenarioEvaluator evaluator(renderer.name(), aid.geometry(), renderer.fps(), count,
                                     config.feedback, config.stereo.disparities, eval_options);
   eval::ScenarioResult result;
@@ -217,6 +219,9 @@ int run_evaluate(const EvaluateArgs& a) {
     throw Error("--log, --video and --audio need exactly one --scenario and no --sweep");
   }
   // The walks: the scenario files, or with --sweep each of them over the grid.
+  if (!a.size.empty() && !a.rig_calibration.empty()) {
+    throw Error("--size and --rig-calibration exclude each other");
+  }
   std::vector<std::shared_ptr<const sim::Scenario>> bases;
   for (const std::string& file : a.scenarios) {
     std::shared_ptr<const sim::Scenario> s = sim::load_scenario(file);
@@ -224,6 +229,10 @@ int run_evaluate(const EvaluateArgs& a) {
       auto with_rig = std::make_shared<sim::Scenario>(*s);
       eval::use_rig_calibration(*with_rig, a.rig_calibration);
       s = std::move(with_rig);
+    } else if (!a.size.empty()) {
+      auto with_size = std::make_shared<sim::Scenario>(*s);
+      sim::set_rig_size(with_size->rig, a.size, "--size");
+      s = std::move(with_size);
     }
     bases.push_back(std::move(s));
   }
@@ -321,6 +330,9 @@ void add_sim_evaluate(CLI::App& sim, CommandRunner& run) {
   cmd->add_option("--rig-calibration", args->rig_calibration,
                   "render every scenario with this rectified calibration's rig (e.g. "
                   "host/calib/default/glasses-752x480.yaml)");
+  cmd->add_option("--size", args->size,
+                  "render every scenario at this sensor size with its shipped nominal "
+                  "calibration: 320x240 or 752x480 (native); the mounting stays the scenario's");
   cmd->add_flag("--fail-on-miss", args->fail_on_miss, "exit 1 when a target is missed");
   cmd->callback([args, &run] { run = [args] { return run_evaluate(*args); }; });
 }

@@ -66,6 +66,7 @@ struct RenderArgs {
   std::string scenario;
   std::string out;
   std::optional<int> frames;  // empty: all
+  std::string size;           // empty: the scenario's rig
 };
 
 /// Removes the temporary folder unless the render completed.
@@ -99,7 +100,13 @@ void write_png(const fs::path& path, const cv::Mat& image) {
 
 int run_render(const RenderArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
-  sim::Renderer renderer(sim::load_scenario(a.scenario));
+  std::shared_ptr<const sim::Scenario> scenario = sim::load_scenario(a.scenario);
+  if (!a.size.empty()) {
+    auto with_size = std::make_shared<sim::Scenario>(*scenario);
+    sim::set_rig_size(with_size->rig, a.size, "--size");
+    scenario = std::move(with_size);
+  }
+  sim::Renderer renderer(std::move(scenario));
   const int total = renderer.frame_count();
   if (a.frames && (*a.frames < 1 || *a.frames > total)) {
     throw Error(
@@ -192,6 +199,9 @@ void add_sim_render(CLI::App& sim, CommandRunner& run) {
   cmd->add_option("--out", args->out, "output folder (replaced when it holds a previous render)")
       ->required();
   cmd->add_option("--frames", args->frames, "render only the first N frames (default: all)");
+  cmd->add_option("--size", args->size,
+                  "sensor size with its shipped nominal calibration: 320x240 or 752x480 (native); "
+                  "default: the scenario's rig");
   cmd->callback([args, &run] { run = [args] { return run_render(*args); }; });
 }
 

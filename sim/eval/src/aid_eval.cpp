@@ -7,7 +7,9 @@
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <numbers>
 
+#include "glasses/sim/scenario.hpp"
 #include "glasses/stereo/disparity.hpp"
 
 namespace glasses::eval {
@@ -38,6 +40,58 @@ cv::Rect region_rect(const feedback::Region& r, int w, int h) {
   const int x0 = static_cast<int>(r.x0 * w), x1 = static_cast<int>(r.x1 * w);
   const int y0 = static_cast<int>(r.y0 * h), y1 = static_cast<int>(r.y1 * h);
   return {x0, y0, std::max(0, x1 - x0), std::max(0, y1 - y0)};
+}
+
+void object_extents(const sim::SimFrame& frame, const feedback::FeedbackConfig& fb, double cx,
+                    double cy, double fb_px_m, std::vector<ObjectExtent>& out) {
+  for (ObjectExtent& e : out) e = {};
+  const int w = frame.object_ids.cols, h = frame.object_ids.rows;
+  // Without the truth's label and disparity planes of the same size (a frame made by hand) no
+  // object has a measurable extent.
+  if (frame.object_ids.type() != CV_16UC1 || frame.labels.type() != CV_8UC1 ||
+      frame.disparity.type() != CV_32FC1 || frame.labels.size() != frame.object_ids.size() ||
+      frame.disparity.size() != frame.object_ids.size()) {
+    return;
+  }
+  const double roll = frame.truth.roll_deg * std::numbers::pi / 180.0;
+  const double c = std::cos(roll), s = std::sin(roll);
+  const auto hanging = static_cast<std::uint8_t>(sim::TruthLabel::kHanging);
+  const auto obstacle = static_cast<std::uint8_t>(sim::TruthLabel::kObstacle);
+  const auto dropoff = static_cast<std::uint8_t>(sim::TruthLabel::kDropOff);
+  int y0 = h, y1 = 0, x0 = w, x1 = 0;  // the regions' bounding box: each pixel once
+  for (const feedback::Region& r : fb.regions) {
+    const cv::Rect rect = region_rect(r, w, h);
+    x0 = std::min(x0, rect.x), x1 = std::max(x1, rect.x + rect.width);
+    y0 = std::min(y0, rect.y), y1 = std::max(y1, rect.y + rect.height);
+  }
+  for (int v = y0; v < y1; ++v) {
+    for (int u = x0; u < x1; ++u) {
+      const int su = static_cast<int>(std::floor(cx + c * (u - cx) - s * (v - cy) + 0.5));
+      const int sv = static_cast<int>(std::floor(cy + s * (u - cx) + c * (v - cy) + 0.5));
+      if (su < 0 || sv < 0 || su >= w || sv >= h) continue;
+      const int id = frame.object_ids.at<std::uint16_t>(sv, su);
+      if (id <= 0) continue;
+      const std::uint8_t l = frame.labels.at<std::uint8_t>(sv, su);
+      if (l != obstacle && l != hanging && l != dropoff) continue;
+      const auto k = static_cast<std::size_t>(id - 1);
+      if (k >= out.size()) out.resize(k + 1);
+      ObjectExtent& e = out[k];
+      if (e.pixels++ == 0) e.u0 = e.u1 = u, e.v0 = e.v1 = v;
+      e.u0 = std::min(e.u0, u), e.u1 = std::max(e.u1, u);
+      e.v0 = std::min(e.v0, v), e.v1 = std::max(e.v1, v);
+      const float d = frame.disparity.at<float>(sv, su);
+      if (d > 0.0f) ++e.depth_pixels, e.sum_z += fb_px_m / d;
+    }
+  }
+}
+
+/// Whether an object's visible hazard surface meets the host's size rule (hazard_plausible).
+bool meets_size_rule(const ObjectExtent& e, const feedback::FeedbackConfig& fb, double focal_px) {
+  if (e.depth_pixels == 0 || !(focal_px > 0)) return false;
+  const double z = e.sum_z / e.depth_pixels;
+  return e.pixels >= fb.hazard_min_pixels &&
+         (e.u1 - e.u0 + 1) * z / focal_px >= fb.hazard_min_width_m &&
+         (e.v1 - e.v0 + 1) * z / focal_px >= fb.hazard_min_extent_m;
 }
 
 double median(std::vector<double> v) {
@@ -133,9 +187,19 @@ EvalCounts& EvalCounts::operator+=(const EvalCounts& o) {
   }
   free_any_motor_frames += o.free_any_motor_frames;
   free_all_motor_frames += o.free_all_motor_frames;
+  for (std::size_t i = 0; i < 3; ++i) {
+    cannot_see_region_frames[i] += o.cannot_see_region_frames[i];
+    cannot_see_free_region_frames[i] += o.cannot_see_free_region_frames[i];
+    unseen_cue_region_frames[i] += o.unseen_cue_region_frames[i];
+  }
   cannot_see_frames += o.cannot_see_frames;
   cannot_see_free_frames += o.cannot_see_free_frames;
-  cannot_see_all_motor_frames += o.cannot_see_all_motor_frames;
+  cannot_see_messages += o.cannot_see_messages;
+  all_three_without_cause_frames += o.all_three_without_cause_frames;
+  unseen_walks += o.unseen_walks;
+  unseen_frames += o.unseen_frames;
+  unseen_cue_frames += o.unseen_cue_frames;
+  unseen_all_three_frames += o.unseen_all_three_frames;
   ground_previous_frames += o.ground_previous_frames;
   free_walk_frames += o.free_walk_frames;
   for (std::size_t i = 0; i < 3; ++i) free_walk_motor_frames[i] += o.free_walk_motor_frames[i];
@@ -172,6 +236,11 @@ Visibility visibility_distance(const ground::CameraGeometry& g, int top_row,
   out.disparity_m = c > 1e-9 ? std::max(0.0, (z_max - drop * std::sin(g.tilt_rad)) / c) : kFar;
   out.distance_m = std::min(out.rows_m, out.disparity_m);
   return out;
+}
+
+bool ground_not_visible(const sim::Scenario& scenario) {
+  return scenario.ground.texture == sim::GroundTexture::kPlain ||
+         (scenario.ground.contrast <= 0.3 + 1e-9 && scenario.imaging.noise_sigma >= 5 - 1e-9);
 }
 
 double visibility_point_height(bool hanging, bool dropoff, double height_m, double camera_height_m,
@@ -259,12 +328,28 @@ void ScenarioEvaluator::score_disparity(const sim::SimFrame& frame, const cv::Ma
 void ScenarioEvaluator::add(const sim::SimFrame& frame, const cv::Mat& words,
                             const ground::GroundResult& ground, const ground::ObstacleMap& map,
                             int region_top, const feedback::Decision& decision,
-                            const std::array<feedback::RegionCounts, 3>& counts) {
+                            const std::array<feedback::RegionCounts, 3>& /*counts*/) {
   const sim::FrameTruth& t = frame.truth;
   ++counts_.frames;
+  // Objects in range by the host's physical standard (or by the renderer's 5 % rule); a region
+  // holding hazard pixels of one is a region the aid must signal.
+  object_extents(frame, feedback_, cx_, cy_, geometry_.focal_px * geometry_.baseline_m, extents_);
+  in_range_.assign(t.objects.size(), 0);
+  std::array<bool, 3> object_truth{};
+  for (std::size_t j = 0; j < t.objects.size(); ++j) {
+    const sim::ObjectTruth& o = t.objects[j];
+    const auto k = static_cast<std::size_t>(std::max(o.id, 0));
+    const bool hazard = o.region_pixels[0] + o.region_pixels[1] + o.region_pixels[2] > 0;
+    const bool physical = hazard && o.distance_m <= options_.alarm_range_m && k < extents_.size() &&
+                          meets_size_rule(extents_[k], feedback_, geometry_.focal_px);
+    in_range_[j] = o.in_range || physical ? 1 : 0;
+    if (!in_range_[j]) continue;
+    for (std::size_t i = 0; i < 3; ++i)
+      object_truth[i] = object_truth[i] || o.region_pixels[i] >= feedback_.hazard_min_pixels;
+  }
   std::uint8_t truth_bits = 0, motor_bits = 0;
   for (std::size_t i = 0; i < 3; ++i) {
-    const bool truth = t.region_alarm[i], motor = decision.motors[i];
+    const bool truth = t.region_alarm[i] || object_truth[i], motor = decision.motors[i];
     truth_bits |= static_cast<std::uint8_t>(truth ? 1u << i : 0u);
     motor_bits |= static_cast<std::uint8_t>(motor ? 1u << i : 0u);
     Confusion& c = counts_.regions[i];
@@ -272,17 +357,28 @@ void ScenarioEvaluator::add(const sim::SimFrame& frame, const cv::Mat& words,
   }
   truth_bits_.push_back(truth_bits);
   motor_bits_.push_back(motor_bits);
+  // The cannot-see cue: time under it per region (the motor-on time is counted apart).
+  const std::uint8_t cue_bits = decision.cannot_see_bits();
+  cannot_see_.push_back(cue_bits);
+  for (std::size_t i = 0; i < 3; ++i) counts_.cannot_see_region_frames[i] += (cue_bits >> i) & 1u;
+  counts_.cannot_see_frames += cue_bits != 0 ? 1 : 0;
+  if (decision.speech && decision.speech_kind == feedback::SpeechKind::kCannotSee) {
+    ++counts_.cannot_see_messages;
+  }
+  if (motor_bits == 7 && truth_bits != 7) ++counts_.all_three_without_cause_frames;
 
   // Objects: per-frame detection (the alarm before persistence, object-level) and warnings.
   count_object_overlap(frame, map);
-  for (const sim::ObjectTruth& o : t.objects) {
+  for (std::size_t j = 0; j < t.objects.size(); ++j) {
+    const sim::ObjectTruth& o = t.objects[j];
+    const bool in_range = in_range_[j] != 0;
     const auto k = static_cast<std::size_t>(std::max(o.id, 0));
     if (k >= tracks_.size()) tracks_.resize(k + 1);
     if (k >= overlap_.size()) overlap_.resize(k + 1, {0, 0, 0});
     Track& track = tracks_[k];
     if (track.seen) track.warning.closest_m = std::min(track.warning.closest_m, o.distance_m);
-    if (!o.in_range && !track.seen) continue;
-    if (!track.seen && o.in_range) {
+    if (!in_range && !track.seen) continue;
+    if (!track.seen && in_range) {
       track.seen = true;
       Warning& w = track.warning;
       w.scenario = name_;
@@ -294,8 +390,10 @@ void ScenarioEvaluator::add(const sim::SimFrame& frame, const cv::Mat& words,
       w.entry_t_s = t.t_s;
       w.entry_distance_m = o.distance_m;
       w.closest_m = o.distance_m;
-      // The analysed rows: the ground stage's region and the feedback regions' top.
-      int top = region_top;
+      // The analysed rows: the obstacle map's (map.region_top: the ground stage's far region,
+      // docs/ground.md "Far region"; region_top is the ground line's search region) and the
+      // feedback regions' top.
+      int top = map.labels.empty() ? region_top : map.region_top;
       const int rows = frame.labels.rows > 0 ? frame.labels.rows : geometry_.height;
       int regions_top = rows;
       for (const feedback::Region& r : feedback_.regions)
@@ -321,12 +419,14 @@ void ScenarioEvaluator::add(const sim::SimFrame& frame, const cv::Mat& words,
         }
       }
     }
-    if (!o.in_range) continue;
+    if (!in_range) continue;
+    // Detected: a region holding the object alarms before persistence (a confirmed hazard lies in
+    // it) and at least a hazard's minimum support (hazard.min_pixels) of its host hazard pixels
+    // lie on the object.
     bool detected = false;
     for (std::size_t i = 0; i < 3 && !detected; ++i) {
-      const double needed = options_.object_share * feedback_.alarm_fraction * counts[i].analysed;
       detected = decision.raw_alarm[i] && o.region_pixels[i] > 0 && overlap_[k][i] > 0 &&
-                 overlap_[k][i] >= needed;
+                 overlap_[k][i] >= feedback_.hazard_min_pixels;
     }
     const bool near_1_3 = o.distance_m >= kDistanceEdges[0] && o.distance_m < kDistanceEdges[2];
     if (o.dropoff) {
@@ -345,11 +445,8 @@ void ScenarioEvaluator::add(const sim::SimFrame& frame, const cv::Mat& words,
   }
 
   // Ground line (roll-compensated frame), only when the detector fitted or reused a line.
-  cannot_see_.push_back(ground.source == ground::LineSource::kNominal ? 1 : 0);
   if (ground.source == ground::LineSource::kNominal) {
     ++counts_.ground_nominal_frames;
-    ++counts_.cannot_see_frames;
-    if (motor_bits == 7) ++counts_.cannot_see_all_motor_frames;
   } else {
     if (ground.source == ground::LineSource::kPrevious) ++counts_.ground_previous_frames;
     const double da = ground.a - t.ground_a, db = ground.b - t.ground_b;
@@ -378,7 +475,8 @@ void ScenarioEvaluator::add(const sim::SimFrame& frame, const cv::Mat& words,
   } else if (have_message_ && (t.t_s - centre_off_since_s_) * 1000.0 > feedback_.speech_rearm_ms) {
     have_message_ = false;
   }
-  if (decision.speech && decision.center_distance_m) {
+  if (decision.speech && decision.speech_kind == feedback::SpeechKind::kDistance &&
+      decision.center_distance_m) {
     SpeechSample m;
     m.t_s = t.t_s;
     m.measured_m = *decision.center_distance_m;
@@ -428,7 +526,9 @@ EvalCounts ScenarioEvaluator::finish() {
       for (std::size_t i = 0; i < 3; ++i) out.free_motor_frames[i] += (now >> i) & 1u;
       out.free_any_motor_frames += now != 0 ? 1 : 0;
       out.free_all_motor_frames += now == 7 ? 1 : 0;
-      out.cannot_see_free_frames += cannot_see_[static_cast<std::size_t>(k)];
+      const std::uint8_t cue = cannot_see_[static_cast<std::size_t>(k)];
+      for (std::size_t i = 0; i < 3; ++i) out.cannot_see_free_region_frames[i] += (cue >> i) & 1u;
+      out.cannot_see_free_frames += cue != 0 ? 1 : 0;
     }
     for (std::size_t i = 0; i < 3; ++i) {
       if (((now >> i) & 1u) == 0 || ((before >> i) & 1u) != 0) continue;
@@ -446,6 +546,13 @@ EvalCounts ScenarioEvaluator::finish() {
     out.free_walk_frames = n;
     out.free_walk_motor_frames = out.free_motor_frames;
     out.free_walk_cannot_see_frames = out.cannot_see_frames;
+  }
+  if (options_.ground_not_visible && n > 0) {
+    out.unseen_walks = 1;
+    out.unseen_frames = n;
+    out.unseen_cue_frames = out.cannot_see_frames;
+    out.unseen_cue_region_frames = out.cannot_see_region_frames;
+    out.unseen_all_three_frames = out.all_three_without_cause_frames;
   }
   for (const Track& t : tracks_)
     if (t.seen) out.warnings.push_back(t.warning);
@@ -564,8 +671,20 @@ std::vector<TargetResult> evaluate_targets(const EvalCounts& all, double seconds
   t.push_back(target("motor on, free walk, worst region", "<= 2 %", on, on <= 0.02 + 1e-12,
                      fmt::format("{:.2f} % of {} frames", 100 * on, all.free_walk_frames)));
   const double blind = share(all.free_walk_cannot_see_frames, all.free_walk_frames);
-  t.push_back(target("cannot see (nominal line), free walk", "<= 5 %", blind, blind <= 0.05 + 1e-12,
+  t.push_back(target("cannot see (the cue), free walk", "<= 5 %", blind, blind <= 0.05 + 1e-12,
                      fmt::format("{:.2f} % of {} frames", 100 * blind, all.free_walk_frames)));
+  // Where the ground cannot be seen (plain floor, or contrast 0.3 with noise 5): the cue for at
+  // least half of the time, and never all three motors on without all three regions alarming.
+  const double cue = share(all.unseen_cue_frames, all.unseen_frames);
+  t.push_back(
+      target("ground not visible: cue, never all three", ">= 50 %, 0", cue,
+             cue >= 0.5 - 1e-12 && all.unseen_all_three_frames == 0,
+             fmt::format("cue {:.1f} % (L/C/R {:.0f}/{:.0f}/{:.0f} %), all three {} of {} frames "
+                         "({} walks)",
+                         100 * cue, 100 * share(all.unseen_cue_region_frames[0], all.unseen_frames),
+                         100 * share(all.unseen_cue_region_frames[1], all.unseen_frames),
+                         100 * share(all.unseen_cue_region_frames[2], all.unseen_frames),
+                         all.unseen_all_three_frames, all.unseen_frames, all.unseen_walks)));
   const WarningStats w = warning_stats(all, 1.0);
   const double in_time =
       w.population > 0 ? static_cast<double>(w.signalled_in_time) / w.population : kNaN;
@@ -657,12 +776,20 @@ void print_counts(std::FILE* out, const EvalCounts& c, bool per_object) {
              per_min(c.false_alarms_free_region[0]), per_min(c.false_alarms_free_region[1]),
              per_min(c.false_alarms_free_region[2]));
   fmt::print(out,
-             "  cannot see (nominal ground line; the aid has no cue of its own): {} % of the time "
-             "({} frames), {} % of the obstacle-free time; all three motors on in {} of them; no "
-             "line fitted (nominal or the last line reused) {} % of the time\n",
+             "  cannot see (the cue): {} % of the time ({} frames; left {} %, centre {} %, right "
+             "{} %), {} % of the obstacle-free time (left {} %, centre {} %, right {} %); spoken "
+             "{} times; all three motors on without cause {} frames; no line fitted (nominal {} "
+             "%, the last line reused {} %)\n",
              pct(share(c.cannot_see_frames, c.frames)), c.cannot_see_frames,
-             pct(share(c.cannot_see_free_frames, c.free_frames)), c.cannot_see_all_motor_frames,
-             pct(share(c.cannot_see_frames + c.ground_previous_frames, c.frames)));
+             pct(share(c.cannot_see_region_frames[0], c.frames)),
+             pct(share(c.cannot_see_region_frames[1], c.frames)),
+             pct(share(c.cannot_see_region_frames[2], c.frames)),
+             pct(share(c.cannot_see_free_frames, c.free_frames)),
+             pct(share(c.cannot_see_free_region_frames[0], c.free_frames)),
+             pct(share(c.cannot_see_free_region_frames[1], c.free_frames)),
+             pct(share(c.cannot_see_free_region_frames[2], c.free_frames)), c.cannot_see_messages,
+             c.all_three_without_cause_frames, pct(share(c.ground_nominal_frames, c.frames)),
+             pct(share(c.ground_previous_frames, c.frames)));
   const VisibilityStats vis = visibility_stats(c);
   fmt::print(
       out,
@@ -796,14 +923,24 @@ nlohmann::ordered_json counts_json(const EvalCounts& c) {
     on["all_motors_on_share"] = jnum(share(c.free_all_motor_frames, c.free_frames));
     on["frames"] = c.free_frames;
     j["obstacle_free"] = on;
-    j["cannot_see"] = {
-        {"definition", "nominal ground line (no cue of its own)"},
-        {"frames", c.cannot_see_frames},
-        {"share", jnum(share(c.cannot_see_frames, c.frames))},
-        {"obstacle_free_frames", c.cannot_see_free_frames},
-        {"obstacle_free_share", jnum(share(c.cannot_see_free_frames, c.free_frames))},
-        {"all_motors_on_frames", c.cannot_see_all_motor_frames},
-        {"previous_line_frames", c.ground_previous_frames}};
+    nlohmann::ordered_json cue;
+    cue["definition"] = "time under the cannot-see cue (Decision::cannot_see)";
+    cue["frames"] = c.cannot_see_frames;
+    cue["share"] = jnum(share(c.cannot_see_frames, c.frames));
+    cue["obstacle_free_frames"] = c.cannot_see_free_frames;
+    cue["obstacle_free_share"] = jnum(share(c.cannot_see_free_frames, c.free_frames));
+    for (std::size_t i = 0; i < 3; ++i) {
+      cue[kNames[i]] = {
+          {"frames", c.cannot_see_region_frames[i]},
+          {"share", jnum(share(c.cannot_see_region_frames[i], c.frames))},
+          {"obstacle_free_share", jnum(share(c.cannot_see_free_region_frames[i], c.free_frames))}};
+    }
+    cue["messages"] = c.cannot_see_messages;
+    cue["all_three_without_cause_frames"] = c.all_three_without_cause_frames;
+    cue["nominal_line_frames"] = c.ground_nominal_frames;
+    cue["previous_line_frames"] = c.ground_previous_frames;
+    cue["ground_not_visible_walks"] = c.unseen_walks;
+    j["cannot_see"] = cue;
     j["free_walk_frames"] = c.free_walk_frames;
     const VisibilityStats v = visibility_stats(c);
     j["visibility"] = {

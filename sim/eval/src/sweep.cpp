@@ -40,9 +40,9 @@ struct WalkFigures {
   double worst_on = kNaN;       ///< the worst region's motor-on share of obstacle-free time
   double all_on = kNaN;         ///< all three motors on, share of obstacle-free time
   double false_per_min = kNaN;  ///< false turn-ons per minute in obstacle-free stretches
-  double cannot_see = kNaN;     ///< share of all frames
+  double cannot_see = kNaN;     ///< time under the cue (any region), share of all frames
   std::vector<double> ratios;   ///< warning distance / visibility distance per object
-  bool meets = false;           ///< in_target: the three targets; unseeable: never all three on
+  bool meets = false;  ///< in_target: the three targets; unseeable: the cue, never all three on
 };
 
 WalkFigures figures(const SweepPoint& p, const EvalCounts& c) {
@@ -60,7 +60,9 @@ WalkFigures figures(const SweepPoint& p, const EvalCounts& c) {
     if (w.visibility_m > 0)
       f.ratios.push_back(w.signalled ? w.signal_distance_m / w.visibility_m : 0);
   if (p.unseeable()) {
-    f.meets = c.cannot_see_all_motor_frames == 0 && c.free_all_motor_frames == 0;
+    // The cue for at least half of the time, never all three motors on without cause.
+    f.meets = !(f.cannot_see < 0.5 - 1e-12) && c.all_three_without_cause_frames == 0 &&
+              c.free_all_motor_frames == 0;
   } else {
     f.meets = !(f.worst_on > 0.02 + 1e-12) && !(f.false_per_min > 1.0 + 1e-12) &&
               !(f.cannot_see > 0.05 + 1e-12);
@@ -208,8 +210,8 @@ void print_sweep_table(std::FILE* out, const std::vector<SweepWalk>& walks,
       "contrast >= 0.4, noise <= 3 (targets: motor on <= 2 %, <= 1 false turn-on/min, cannot see "
       "<= 5 %)";
   groups[1].name =
-      "ground not visible: plain floor, or contrast 0.3 with noise 5 (target: never all three "
-      "motors on)";
+      "ground not visible: plain floor, or contrast 0.3 with noise 5 (target: the cannot-see "
+      "cue >= 50 % of the time, never all three motors on)";
   groups[2].name = "the rest (noise 5 or contrast 0.3 on a textured ground)";
   const std::size_t n = std::min(walks.size(), results.size());
   for (std::size_t i = 0; i < n; ++i) {
@@ -228,8 +230,11 @@ void print_sweep_table(std::FILE* out, const std::vector<SweepWalk>& walks,
         std::isnan(f.false_per_min) ? std::string("-") : fmt::format("{:.1f}", f.false_per_min),
         pct(f.cannot_see), rate(c.standing_020_1to3), rate(c.standing_010_1to3), rate(c.pole_1to3),
         ratio_text(f.ratios),
-        p.unseeable() ? (f.meets ? "no all-three" : "ALL THREE ON")
-                      : (p.in_target() ? (f.meets ? "pass" : "MISS") : "-"));
+        p.unseeable()
+            ? (f.meets ? "cue, no all-three"
+                       : (c.all_three_without_cause_frames > 0 || f.all_on > 0 ? "ALL THREE ON"
+                                                                               : "NO CUE"))
+            : (p.in_target() ? (f.meets ? "pass" : "MISS") : "-"));
     Group& g = groups[p.unseeable() ? 1 : (p.in_target() ? 0 : 2)];
     ++g.walks;
     g.meet += f.meets ? 1 : 0;

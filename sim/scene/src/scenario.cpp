@@ -145,8 +145,16 @@ class MapReader {
 };
 
 void read_rig(const MapReader& r, const std::string& origin, RigSpec& rig) {
-  r.allow({"calibration", "width", "height", "focal_px", "cx", "cy", "baseline_m", "height_m",
-           "tilt_deg"});
+  r.allow({"size", "calibration", "width", "height", "focal_px", "cx", "cy", "baseline_m",
+           "height_m", "tilt_deg"});
+  if (r.has("size")) {
+    if (r.has("calibration")) r.fail("size", "and 'calibration' exclude each other");
+    try {
+      set_rig_size(rig, r.text("size", ""), fmt::format("'{}'", r.full("size")));
+    } catch (const Error& e) {
+      throw Error(fmt::format("{}: {}", origin, e.what()));
+    }
+  }
   rig.calibration = r.text("calibration", "");
   if (!rig.calibration.empty()) {
     std::filesystem::path p(rig.calibration);
@@ -494,6 +502,32 @@ std::shared_ptr<const Scenario> load_scenario(const std::string& path) {
   ss << in.rdbuf();
   if (in.bad()) throw Error(fmt::format("{}: cannot read the scenario file", path));
   return std::make_shared<const Scenario>(parse_scenario(ss.str(), path));
+}
+
+void set_rig_size(RigSpec& rig, std::string_view size, std::string_view what) {
+  // The rectified intrinsics of host/calib/default/glasses-WxH.yaml (P1, and the baseline
+  // -P2[0][3] / f), as glasses::calib::make_default_calibration gives them; test_sim_rig_size
+  // checks them against the shipped files.
+  if (size == "320x240") {
+    rig.width = 320;
+    rig.height = 240;
+    rig.focal_px = 246.81018796669852;
+    rig.cx = 157.87049102783203;
+    rig.cy = 119.59973049163818;
+  } else if (size == "752x480" || size == "native") {
+    rig.width = 752;
+    rig.height = 480;
+    rig.focal_px = 493.55424406188843;
+    rig.cx = 371.72006225585938;
+    rig.cy = 239.70313453674316;
+  } else {
+    throw Error(
+        fmt::format("{} = '{}' must be 320x240 or 752x480 (native): the glasses' two "
+                    "sensor modes",
+                    what, size));
+  }
+  rig.baseline_m = 0.06020340521930632;
+  rig.calibration.clear();
 }
 
 void set_rig_geometry(RigSpec& rig, const calib::RectifiedGeometry& geometry) {

@@ -62,6 +62,13 @@ void Controller::on_byte(uint8_t byte, uint32_t now_ms) {
   last_seq_ = cmd.seq;
   last_valid_ms_ = now_ms;
   motors_ = cmd.motors;
+  // A region whose motor is on shows the motor; the ticking starts afresh when it was off.
+  const uint8_t cannot_see = static_cast<uint8_t>(cmd.cannot_see & ~cmd.motors & kMotorMask);
+  const bool ticking = cannot_see_ != 0 && mode_ == Mode::kNormal;
+  if (cannot_see != 0 && !(ticking && cmd.pattern == Pattern::kNormal)) {
+    cannot_see_since_ms_ = now_ms;
+  }
+  cannot_see_ = cannot_see;
   switch (cmd.pattern) {
     case Pattern::kNormal:
       enter(Mode::kNormal, now_ms);
@@ -111,7 +118,25 @@ uint8_t Controller::update(uint32_t now_ms) {
       static_cast<uint32_t>(now_ms - last_valid_ms_) >= kWatchdogMs) {
     enter(Mode::kWatchdogFault, now_ms);
   }
+  if (mode_ == Mode::kNormal) {
+    return normal_outputs(motors_, cannot_see_,
+                          static_cast<uint32_t>(now_ms - cannot_see_since_ms_));
+  }
   return pattern_outputs(mode_, motors_, static_cast<uint32_t>(now_ms - mode_since_ms_));
+}
+
+uint8_t cannot_see_outputs(uint8_t cannot_see, uint32_t elapsed_ms) {
+  const uint32_t phase = elapsed_ms % kCannotSeePeriodMs;
+  const uint32_t second = kCannotSeeTickMs + kCannotSeeGapMs;
+  const bool on =
+      phase < kCannotSeeTickMs || (phase >= second && phase < second + kCannotSeeTickMs);
+  return on ? static_cast<uint8_t>(cannot_see & kMotorMask) : 0;
+}
+
+uint8_t normal_outputs(uint8_t motors, uint8_t cannot_see, uint32_t cue_elapsed_ms) {
+  const uint8_t steady = static_cast<uint8_t>(motors & kMotorMask);
+  return static_cast<uint8_t>(
+      steady | cannot_see_outputs(static_cast<uint8_t>(cannot_see & ~steady), cue_elapsed_ms));
 }
 
 uint8_t pattern_outputs(Mode mode, uint8_t motors, uint32_t elapsed_ms) {

@@ -11,7 +11,8 @@ size_t encode_packet(const Command& cmd, uint8_t (&out)[kWireSize]) {
   uint8_t payload[kPayloadSize];
   payload[0] = kCommandVersion;
   payload[1] = cmd.seq;
-  payload[2] = static_cast<uint8_t>(cmd.motors & kMotorMask);
+  payload[2] = static_cast<uint8_t>((cmd.motors & kMotorMask) |
+                                    ((cmd.cannot_see & kMotorMask) << kCannotSeeShift));
   payload[3] = static_cast<uint8_t>(cmd.pattern);
   const uint16_t crc = crc16_ccitt(payload, 4);
   payload[4] = static_cast<uint8_t>(crc >> 8);
@@ -29,11 +30,12 @@ DecodeStatus parse_payload(const uint8_t* payload, size_t len, Command& out) {
     return DecodeStatus::kBadCrc;
   }
   if (payload[0] != kCommandVersion) return DecodeStatus::kBadVersion;
-  if ((payload[2] & ~kMotorMask) != 0 || payload[3] > kPatternLast) {
+  if ((payload[2] & ~kCommandByte2Mask) != 0 || payload[3] > kPatternLast) {
     return DecodeStatus::kBadField;
   }
   out.seq = payload[1];
-  out.motors = payload[2];
+  out.motors = static_cast<uint8_t>(payload[2] & kMotorMask);
+  out.cannot_see = static_cast<uint8_t>((payload[2] & kCannotSeeMask) >> kCannotSeeShift);
   out.pattern = static_cast<Pattern>(payload[3]);
   return DecodeStatus::kOk;
 }

@@ -20,17 +20,43 @@ struct Region {
 enum RegionIndex : int { kLeft = 0, kCentre = 1, kRight = 2 };
 
 struct FeedbackConfig {
-  /// Left, centre, right: by default side by side over the lower half of the image.
+  /// Left, centre, right: by default side by side over the lower half of the image (the ground
+  /// stage's map; with its far region on, ground.map_top_fraction 0, set y0 to 0: docs/ground.md,
+  /// "Far region").
   std::array<Region, 3> regions{
       {{0.0, 0.5, 1.0 / 3.0, 1.0}, {1.0 / 3.0, 0.5, 2.0 / 3.0, 1.0}, {2.0 / 3.0, 0.5, 1.0, 1.0}}};
-  /// A region alarms when hazard pixels / analysed pixels (labels other than kOutside) > this.
+  /// How a region alarms (docs/feedback.md, "Hazards"): "fraction": hazard pixels / analysed
+  /// pixels (labels other than kOutside) > alarm_fraction; "metric": a confirmed hazard of the
+  /// sizes and persistence below lies in it; "both": the two together. Maps without a camera
+  /// (ObstacleMap::camera.focal_px 0, e.g. made by hand) cannot be measured in metres and always
+  /// use the fraction.
+  std::string hazard_rule = "fraction";
   double alarm_fraction = 0.05;
   /// Whether kDropOff pixels (stairs down, curb, hole) count as hazard pixels like kObstacle.
   bool dropoff_is_obstacle = true;
+  /// Hazards (hazards.hpp): a connected component of hazard pixels is a hazard when it has at
+  /// least hazard_min_pixels pixels and is at least hazard_min_width_m wide and
+  /// hazard_min_extent_m tall at its depth (a 5 cm pole passes, a speckle does not)...
+  int hazard_min_pixels = 6;          // 1..10000
+  double hazard_min_width_m = 0.04;   // [0, 2]
+  double hazard_min_extent_m = 0.04;  // [0, 2]
+  /// ... and it is confirmed while seen in hazard_confirm_hits of the last hazard_confirm_frames
+  /// frames within the gate hazard_max_speed_mps x dt + Z^2 hazard_disparity_error_px / (f B).
+  int hazard_confirm_hits = 3;             // 1..hazard_confirm_frames
+  int hazard_confirm_frames = 5;           // 1..31
+  double hazard_max_speed_mps = 2.5;       // (0, 50]
+  double hazard_disparity_error_px = 1.0;  // [0, 10]
   /// Persistence: a motor turns on after on_frames consecutive alarm frames and off after
-  /// off_frames consecutive clear frames (1 and 1 = no persistence).
+  /// off_frames consecutive clear frames (1 and 1 = no persistence). With hazard_rule "metric"
+  /// the hazard confirmation is the on-delay and on_frames 1 is the matching setting.
   int on_frames = 2;
   int off_frames = 4;
+  /// "Cannot see" (docs/feedback.md, "Cannot see"): a region whose kUnknown pixels are at least
+  /// this share of its analysed pixels cannot see its ground this frame; the cue turns on after
+  /// cannot_see_on_frames such frames in a row and off after cannot_see_off_frames frames without.
+  double unknown_fraction = 0.5;  // (0, 1]
+  int cannot_see_on_frames = 3;   // 1..100
+  int cannot_see_off_frames = 5;  // 1..100
   /// The centre distance needs at least this many centre hazard pixels with valid depth.
   int distance_min_pixels = 20;
   /// The centre distance of a frame: this quantile of the horizontal distances (from the wearer's
@@ -51,6 +77,11 @@ struct FeedbackConfig {
   std::string waiting_phrase = "Waiting for camera";
   std::string camera_lost_phrase = "Camera lost";
   std::string camera_back_phrase = "Camera back";
+  /// Spoken once when the cannot-see cue starts (in any region), never in a frame that speaks a
+  /// distance (it waits for the next frame), and again only at a start after the cue was off in
+  /// every region for cannot_see_rearm_ms.
+  std::string cannot_see_phrase = "Ground not visible";
+  double cannot_see_rearm_ms = 10000.0;  // 100..600000
   /// Spoken once at start when the glasses run on the packaged nominal calibration.
   std::string nominal_calibration_phrase = "Glasses not calibrated, using nominal values";
   double speech_resolution_m = 1.0;  ///< spoken distance rounded to a multiple of this (half up)
@@ -66,7 +97,7 @@ struct FeedbackConfig {
   /// message naming the key. Region values are "x0,y0,x1,y1"; booleans true/false/1/0.
   std::string set(std::string_view key, std::string_view value);
   /// All keys understood by set(), for help texts.
-  static const std::array<std::string_view, 21>& keys();
+  static const std::array<std::string_view, 34>& keys();
 };
 
 }  // namespace glasses::feedback

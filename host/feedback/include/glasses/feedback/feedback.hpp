@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "glasses/feedback/config.hpp"
+#include "glasses/feedback/hazards.hpp"
 #include "glasses/feedback/speech_policy.hpp"
 #include "glasses/ground/obstacle_map.hpp"
 
@@ -18,6 +19,10 @@ namespace glasses::feedback {
 struct RegionCounts {
   int analysed = 0;  ///< pixels with a label other than kOutside
   int hazard = 0;    ///< kObstacle (+ kDropOff when configured)
+  int unknown = 0;   ///< kUnknown: the ground stage cannot tell ground from obstacle there
+  [[nodiscard]] double unknown_fraction() const {
+    return analysed > 0 ? double(unknown) / analysed : 0.0;
+  }
   [[nodiscard]] double fraction() const { return analysed > 0 ? double(hazard) / analysed : 0.0; }
 };
 
@@ -74,9 +79,14 @@ class Persistence {
   int run_ = 0;  ///< consecutive frames disagreeing with state_
 };
 
+/// What Decision::speech says.
+enum class SpeechKind : std::uint8_t { kNone, kDistance, kCannotSee };
+
 struct Decision {
-  std::array<bool, 3> motors{};      ///< left, centre, right after persistence
-  std::array<bool, 3> raw_alarm{};   ///< this frame's alarm before persistence
+  std::array<bool, 3> motors{};  ///< left, centre, right after persistence
+  /// This frame's alarm before persistence: a confirmed hazard (HazardTracker) lies in the region;
+  /// for a map without camera, its hazard fraction > alarm_fraction.
+  std::array<bool, 3> raw_alarm{};
   std::array<double, 3> fraction{};  ///< hazard fraction of each region
   /// Logged and spoken centre distance: horizontal distance from the wearer's feet to the nearest
   /// hazard of the centre region (center_distance_frame_m filtered over the episode's frames).
@@ -84,11 +94,45 @@ struct Decision {
   /// This frame's distance: the distance_percentile quantile of centre_hazard_distances.
   std::optional<double> center_distance_frame_m;
   std::optional<std::string> speech;  ///< message to speak now, if any
+  SpeechKind speech_kind = SpeechKind::kNone;
+  /// The cannot-see cue (CannotSeeCue): regions whose ground cannot be seen, after their own
+  /// persistence, without the regions whose motor is on (a confirmed obstacle wins:
+  /// docs/feedback.md, "Cannot see"). Never a motor alarm: the haptic pattern is the double tick.
+  std::array<bool, 3> cannot_see{};
+  std::array<double, 3> unknown_fraction{};  ///< kUnknown share of each region's analysed pixels
   /// motors as protocol bits: bit0 left, bit1 centre, bit2 right.
   [[nodiscard]] std::uint8_t motor_bits() const {
     return static_cast<std::uint8_t>((motors[0] ? 1 : 0) | (motors[1] ? 2 : 0) |
                                      (motors[2] ? 4 : 0));
   }
+  /// cannot_see as bits (bit0 left, bit1 centre, bit2 right).
+  [[nodiscard]] std::uint8_t cannot_see_bits() const {
+    return static_cast<std::uint8_t>((cannot_see[0] ? 1 : 0) | (cannot_see[1] ? 2 : 0) |
+                                     (cannot_see[2] ? 4 : 0));
+  }
+  [[nodiscard]] bool any_cannot_see() const { return cannot_see_bits() != 0; }
+};
+
+/// The "cannot see" decision (docs/feedback.md, "Cannot see"): per region, unknown share >=
+/// unknown_fraction -> a state with its own persistence (cannot_see_on_frames / off_frames); the
+/// cue of a region is that state while its motor is off; and "Ground not visible" once per cue.
+class CannotSeeCue {
+ public:
+  explicit CannotSeeCue(const FeedbackConfig& config);
+  /// One frame, after the motors and the distance message were decided: fills d.unknown_fraction
+  /// and d.cannot_see, and puts the phrase in d.speech when it is due and d has no message.
+  void update(const std::array<RegionCounts, 3>& counts, double t_ms, Decision& d);
+  void reset();
+
+ private:
+  double unknown_fraction_;
+  double rearm_ms_;
+  std::string phrase_;
+  std::array<Persistence, 3> state_;
+  bool pending_ = false;     ///< the phrase is owed (the cue started, not spoken yet)
+  bool was_on_ = false;      ///< the cue was on (any region) in the last frame
+  bool ever_on_ = false;     ///< the cue was on at some point since the start or reset
+  double last_on_ms_ = 0.0;  ///< time of the last frame with the cue on
 };
 
 class Feedback {
@@ -101,6 +145,9 @@ class Feedback {
   void reset();
   [[nodiscard]] const FeedbackConfig& config() const { return config_; }
   [[nodiscard]] const std::array<RegionCounts, 3>& counts() const { return counts_; }
+  /// The hazard components of the last frame and their tracks (for overlays and logs).
+  [[nodiscard]] const HazardFinder& hazard_finder() const { return hazard_finder_; }
+  [[nodiscard]] const HazardTracker& hazard_tracker() const { return hazard_tracker_; }
 
  private:
   FeedbackConfig config_;
@@ -109,6 +156,9 @@ class Feedback {
   std::array<RegionCounts, 3> counts_{};
   std::vector<float> distances_;  ///< centre_hazard_distances of the frame
   DistanceFilter distance_filter_;
+  HazardFinder hazard_finder_;
+  HazardTracker hazard_tracker_;
+  CannotSeeCue cannot_see_;
 };
 
 }  // namespace glasses::feedback

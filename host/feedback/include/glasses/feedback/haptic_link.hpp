@@ -107,7 +107,10 @@ std::optional<haptic::StatusReport> query_controller_status(SerialPort& port, Cl
 class HapticSender {
  public:
   HapticSender(SerialPort& port, ClockMs clock, double keepalive_ms = 100.0);
-  void send(std::uint8_t motors, haptic::Pattern pattern = haptic::Pattern::kNormal);
+  /// `cannot_see`: the regions whose ground cannot be seen (bits as `motors`; byte 2's bits 3..5
+  /// on the wire, firmware 2.1.0), sent without the regions whose motor is on.
+  void send(std::uint8_t motors, haptic::Pattern pattern = haptic::Pattern::kNormal,
+            std::uint8_t cannot_see = 0);
   void tick();
   /// Sends a status request (protocol version 2; a version 1 controller drops it, counted).
   bool request_status();
@@ -140,9 +143,11 @@ class HapticSender {
 class HapticLink {
  public:
   virtual ~HapticLink() = default;
-  /// Sends the motor state now (call once per frame).
+  /// Sends the motor state now (call once per frame); `cannot_see`: the regions that show the
+  /// cannot-see pattern (Decision::cannot_see; a region whose motor is on shows the motor).
   virtual void send(const std::array<bool, 3>& motors,
-                    haptic::Pattern pattern = haptic::Pattern::kNormal) = 0;
+                    haptic::Pattern pattern = haptic::Pattern::kNormal,
+                    const std::array<bool, 3>& cannot_see = {}) = 0;
   /// Repeats the last state if nothing was sent for 100 ms (call from the main loop).
   virtual void tick() = 0;
   [[nodiscard]] virtual bool ok() const = 0;

@@ -26,10 +26,23 @@ struct ConfigIssue {
 struct GroundConfig {
   // Region and v-disparity.
   double region_top_fraction = 0.5;  ///< ground search region: rows >= this * height
-  int bin_shift = 0;                 ///< v-disparity bin = 2^bin_shift / 8 px (0 -> 1/8 px)
-  double max_disparity_px = 64;      ///< larger disparities are left out of the v-disparity
-  int min_cell_count = 4;            ///< a cell becomes a point with at least this count ...
-  double cell_fraction = 0.1;        ///< ... and this share of the row's valid pixels
+  /// The obstacle map covers a taller region than the ground search (docs/ground.md, "Far
+  /// region"): rows >= map_top_fraction * height (at most region_top_fraction) whose nominal
+  /// ground point lies at most map_max_distance_m ahead (horizontal distance) and has a
+  /// disparity of at least map_min_disparity_px. Rows above that are kOutside. The line fitted on
+  /// the search region is extrapolated to the rows above it, with a margin growing with the
+  /// distance from the search region (ObstacleConfig::line_slope_error).
+  /// Default 0.5: off (the map is the search region). 0 turns the far region on; not the default
+  /// because it raised motor-on without cause on the head_motion walk (docs/ground.md).
+  double map_top_fraction = 0.5;
+  /// The far limit: 3.5 m (the camera senses 1-5 m; beyond 3.5 m the far margin's height
+  /// tolerance exceeds 0.27 m at 320x240, and far rows add false alarms: docs/ground.md).
+  double map_max_distance_m = 3.5;
+  double map_min_disparity_px = 2.0;  ///< a 0.20 m obstacle still stands out by > 0.25 px
+  int bin_shift = 0;                  ///< v-disparity bin = 2^bin_shift / 8 px (0 -> 1/8 px)
+  double max_disparity_px = 64;       ///< larger disparities are left out of the v-disparity
+  int min_cell_count = 4;             ///< a cell becomes a point with at least this count ...
+  double cell_fraction = 0.1;         ///< ... and this share of the row's valid pixels
   /// A cell's count is the sum of the bins within +-cell_radius_px (row-wise box smoothing of the
   /// v-disparity; 0: the bin alone). Dense stereo spreads a row's ground over several 1/8 px bins.
   double cell_radius_px = 0.25;
@@ -96,6 +109,8 @@ class GroundDetector {
   const GroundConfig& config() const { return config_; }
   const CameraGeometry& geometry() const { return geometry_; }
   int region_top() const { return region_top_; }
+  /// First row of the obstacle map (<= region_top(); from the nominal geometry, fixed).
+  int map_top() const { return map_top_; }
   /// Forget the previous frame (line, labels) and reseed the generator.
   void reset();
 
@@ -106,6 +121,7 @@ class GroundDetector {
   RansacConfig ground_ransac_;  // config_.ransac with the threshold widened to threshold_rows
   int max_word_;
   int region_top_;
+  int map_top_;
   int cell_radius_bins_;
   GroundLine nominal_;
   Rng rng_;

@@ -6,6 +6,7 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "glasses/ground/confidence.hpp"
 #include "glasses/ground/geometry.hpp"
 #include "glasses/ground/obstacle_map.hpp"
 
@@ -15,6 +16,12 @@ struct ObstacleConfig {
   double obstacle_tolerance_m = 0.10;  ///< higher above the ground than this -> kObstacle
   double dropoff_tolerance_m = 0.15;   ///< lower below the ground than this -> kDropOff
   double min_margin_px = 0.25;         ///< and at least this far from the ground line in disparity
+  /// Rows above the ground search region (the far region, GroundConfig::map_top_fraction) get the
+  /// line extrapolated: their margin is far_margin_px (instead of min_margin_px) plus
+  /// line_slope_error x the line's slope per row above the search region's top (a relative error
+  /// of the fitted slope; docs/ground.md, "Far region").
+  double far_margin_px = 0.6;
+  double line_slope_error = 0.1;
   double near_field_m = 2.5;  ///< rows whose ground is nearer than this form the near field
   int invalid_block_px = 16;  ///< block size of the near-field invalid-area test
   double invalid_block_fraction = 0.5;  ///< invalid share of a block that makes its holes obstacles
@@ -28,6 +35,24 @@ struct ObstacleConfig {
   /// (2r+1) x (2r+1) square; hazard pixels it removes (isolated stereo errors, blobs thinner than
   /// 2r+1 pixels) become kUnknown. 0: off.
   int speckle_radius_px = 2;
+  /// Confidence (docs/ground.md, "Confidence"): a valid pixel is trusted when at least
+  /// min_support of the in-frame samples of its support window (every support_step_px pixels
+  /// within support_radius_px) are valid and within support_tolerance_px of its disparity;
+  /// untrusted pixels become kUnknown. support_radius_px 0: off (every valid pixel trusted).
+  /// Off by default: measured on the standard walks it removes most true detections (standing
+  /// >= 0.20 m 82 % -> 8 % of in-range frames) and on real KITTI ground it rejects nearly every
+  /// ground pixel (docs/ground.md, "Confidence"); 4 is the setting measured there.
+  int support_radius_px = 0;
+  int support_step_px = 2;
+  double support_tolerance_px = 0.25;
+  double min_support = 0.5;
+  /// A mostly invalid near-field block (invalid_block_*) is an obstacle only where what can be
+  /// seen ends just nearer than it: the trusted pixels (valid and not kUnknown: the ground, or an
+  /// obstacle's lower part) of the block below it (nearer, same columns) are at least this share
+  /// of that block's in-frame pixels, or the block below is such an obstacle block itself.
+  /// Otherwise its invalid pixels stay kUnknown. 0: every mostly invalid block is an obstacle (the
+  /// rule before the confidence, the default; 0.5 is the setting measured with the confidence).
+  double invalid_ground_fraction = 0.0;
 };
 
 class ObstacleMapper {
@@ -38,8 +63,10 @@ class ObstacleMapper {
   /// the camera height used to turn the tolerances in metres into disparity thresholds per row.
   /// roll_rad: the rotation that turned the input frame into `disparity` (rotate_disparity about
   /// the principal point; 0 = not rotated), for the left-border band of the input.
+  /// fit_top: first row of the region the line was fitted on (rows above it are extrapolated and
+  /// get the wider margin); < 0: region_top.
   void build(const cv::Mat& disparity, int region_top, const GroundLine& line, double height_m,
-             const ObstacleConfig& cfg, ObstacleMap& map, double roll_rad = 0.0);
+             const ObstacleConfig& cfg, ObstacleMap& map, double roll_rad = 0.0, int fit_top = -1);
 
   /// Per-row thresholds of the last build (words): obstacle if w > obstacle_word, drop-off if
   /// w < dropoff_word.
@@ -53,7 +80,10 @@ class ObstacleMapper {
   CameraGeometry geometry_;
   std::vector<float> depth_lut_;
   std::vector<int> obstacle_word_, dropoff_word_;
-  std::vector<std::uint8_t> invalid_label_;
+  DisparityConfidence confidence_;
+  std::vector<std::uint8_t> zero_row_;  // the confidence of a row when it is off
+  std::vector<int> block_pixels_, block_invalid_, block_trusted_;  // near-field blocks, row-major
+  std::vector<std::uint8_t> block_obstacle_;
   std::vector<std::uint8_t> hazard_, row_run_, eroded_;  // speckle filter buffers (w * h)
   std::vector<std::uint8_t> pad_;                        // and one padded row
   int near_top_ = 0;

@@ -11,7 +11,7 @@ namespace glasses::ground {
 
 /// Per-pixel label of the obstacle map.
 enum class Label : std::uint8_t {
-  kOutside = 0,  ///< not in the analysed (lower) region of the image
+  kOutside = 0,  ///< not in the analysed region of the image (above the far limit)
   kGround = 1,   ///< on the ground line within the height tolerance
   kObstacle =
       2,  ///< higher above the ground than the tolerance, or inside a large invalid near-field area
@@ -20,10 +20,14 @@ enum class Label : std::uint8_t {
 };
 
 struct ObstacleMap {
-  cv::Mat labels;      ///< CV_8UC1, same size as the disparity frame, values of Label
-  cv::Mat depth_m;     ///< CV_32FC1, Z = f * B / d in metres where the disparity is valid in the
-                       ///< analysed region (rows >= region_top), else 0
-  int region_top = 0;  ///< first image row of the analysed lower region
+  cv::Mat labels;   ///< CV_8UC1, same size as the disparity frame, values of Label
+  cv::Mat depth_m;  ///< CV_32FC1, Z = f * B / d in metres where the disparity is valid in the
+                    ///< analysed region (rows >= region_top), else 0
+  /// CV_8UC1, same size: the disparity's local support (DisparityConfidence, docs/ground.md
+  /// "Confidence"), 255 x the share of agreeing samples, in rows >= region_top; 0 for invalid
+  /// pixels, outside and above. Empty when ObstacleConfig::support_radius_px is 0.
+  cv::Mat confidence;
+  int region_top = 0;  ///< first image row of the map (GroundDetector::map_top(), the far region)
   /// labels and depth_m are in the roll-compensated frame: the input frame rotated by roll_rad
   /// about the principal point when `rotated` (pixels from outside the input are kOutside), else
   /// the input.

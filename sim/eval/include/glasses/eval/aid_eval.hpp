@@ -118,13 +118,24 @@ struct EvalCounts {
   long free_any_motor_frames = 0;
   long free_all_motor_frames = 0;
   std::array<long, 3> false_alarms_free_region{};
-  /// "Cannot see": the aid has no cue of its own for it yet, so it is counted as the frames whose
-  /// ground line is the nominal fallback (no line fitted for max_previous_frames frames), all
-  /// frames and obstacle-free ones; and of those, frames with all three motors on.
-  long cannot_see_frames = 0;
+  /// "Cannot see": the time under the cannot-see cue (Decision::cannot_see, docs/feedback.md),
+  /// per region and in any region, over all frames and the obstacle-free ones. Motor-on time is
+  /// counted apart (a region under the cue has its motor off).
+  std::array<long, 3> cannot_see_region_frames{};
+  long cannot_see_frames = 0;  ///< the cue in any region
+  std::array<long, 3> cannot_see_free_region_frames{};
   long cannot_see_free_frames = 0;
-  long cannot_see_all_motor_frames = 0;
+  long cannot_see_messages = 0;  ///< "Ground not visible" spoken (SpeechKind::kCannotSee)
+  /// Frames with all three motors on while the truth does not alarm in all three regions.
+  long all_three_without_cause_frames = 0;
   long ground_previous_frames = 0;  ///< frames that reused the last fitted line
+  /// Walks where the ground cannot be seen (EvalOptions::ground_not_visible): their frames, the
+  /// frames under the cue (any region; per region), and all_three_without_cause_frames of them.
+  long unseen_walks = 0;
+  long unseen_frames = 0;
+  long unseen_cue_frames = 0;
+  std::array<long, 3> unseen_cue_region_frames{};
+  long unseen_all_three_frames = 0;
   /// The same on the free walks only (scenarios without any truth alarm: the targets).
   long free_walk_frames = 0;
   std::array<long, 3> free_walk_motor_frames{};
@@ -156,14 +167,32 @@ struct ScenarioResult {
 
 /// Knobs of the object-level detection criterion (docs/simulator.md, "Evaluation").
 struct EvalOptions {
-  /// An alarming region detects an object when at least this share of the region's alarm
-  /// threshold (alarm_fraction x analysed pixels) are host hazard pixels lying on the object.
-  double object_share = 0.2;
+  /// The truth's alarm range (TruthSpec::alarm_range_m): an object whose nearest point is this near
+  /// and whose visible hazard surface in the regions meets the host's size rule (hazard.min_pixels,
+  /// hazard.min_width_m, hazard.min_extent_m) is in range (docs/simulator.md, "Evaluation").
+  double alarm_range_m = 3.0;
   double false_alarm_window_s = 0.5;  ///< +- window of the false-alarm and free-stretch tests
   double signal_before_m = 1.0;       ///< warning target: motor on before the object is this near
   /// The host's obstacle tolerance (GroundConfig::obstacle): the lowest hazard point of objects
   /// taller than the camera (visibility_point_height).
   double obstacle_tolerance_m = 0.10;
+  /// The walk is one where the ground cannot be seen (ground_not_visible(scenario)): its counts
+  /// go into the "ground not visible" target as well.
+  bool ground_not_visible = false;
+};
+
+/// Whether a scenario's ground cannot be seen by the stereo: a plain (texture-less) floor, or a
+/// texture at contrast <= 0.3 under sensor noise >= 5 grey levels (issue 13's "cannot see" walks;
+/// the sweep's SweepPoint::unseeable uses the same rule).
+bool ground_not_visible(const sim::Scenario& scenario);
+
+/// The visible hazard surface of one object in the feedback regions (truth labels obstacle,
+/// hanging, drop-off; roll-compensated frame as the renderer's region truth): pixels, spans and
+/// depth, sized like the host's feedback::HazardBlob.
+struct ObjectExtent {
+  int pixels = 0, depth_pixels = 0;
+  int u0 = 0, u1 = -1, v0 = 0, v1 = -1;
+  double sum_z = 0;
 };
 
 class ScenarioEvaluator {
@@ -199,9 +228,11 @@ class ScenarioEvaluator {
   EvalOptions options_;
   EvalCounts counts_;
   std::vector<std::uint8_t> truth_bits_, motor_bits_;  ///< per frame, bit i = region i
-  std::vector<std::uint8_t> cannot_see_;               ///< per frame: nominal ground line
+  std::vector<std::uint8_t> cannot_see_;               ///< per frame, bit i = region i's cue
   std::vector<Track> tracks_;                          ///< by object id
   std::vector<std::array<int, 3>> overlap_;  ///< host hazard pixels on object id, per region
+  std::vector<ObjectExtent> extents_;        ///< visible hazard surface per object id (truth)
+  std::vector<std::uint8_t> in_range_;       ///< per FrameTruth::objects entry: in range
   std::optional<double> last_message_truth_;
   bool have_message_ = false;
   double centre_off_since_s_ = -1;

@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace glasses::calib {
@@ -129,5 +130,13 @@ Scenario parse_scenario(const std::string& text, const std::string& origin);
 /// The rig's image size, intrinsics, baseline and mounting (height, tilt) from a rectified
 /// calibration; rig.calibration is left as it is.
 void set_rig_geometry(RigSpec& rig, const calib::RectifiedGeometry& geometry);
+
+/// The glasses' two sensor modes, each with its shipped nominal calibration
+/// (host/calib/default/glasses-WxH.yaml): "320x240" (2x2 binning of the sensor's central 640x480
+/// window, the default rig) and "752x480" (the sensor's native size, f = 493.55 px; "native" names
+/// the same). Sets the rig's image size, focal length, principal point and baseline and clears
+/// rig.calibration; the mounting (height, tilt) stays. Throws glasses::Error with one line naming
+/// the two sizes for any other text, beginning with `what` (the option or key).
+void set_rig_size(RigSpec& rig, std::string_view size, std::string_view what = "rig size");
 
 }  // namespace glasses::sim

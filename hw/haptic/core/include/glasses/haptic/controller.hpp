@@ -28,6 +28,16 @@ constexpr uint32_t kLostPeriodMs = 1000;
 /// kWaitingPeriodMs (a slow heartbeat; a normal state is steady and never pulses).
 constexpr uint32_t kWaitingOnMs = 150;
 constexpr uint32_t kWaitingPeriodMs = 1000;
+/// Cannot-see pattern (firmware 2.1.0; normal mode, per region): each region whose ground the host
+/// cannot see (Command::cannot_see, its motor bit clear) gives a short double tick,
+/// kCannotSeeTickMs on, kCannotSeeGapMs off, kCannotSeeTickMs on, then off for the rest of
+/// kCannotSeePeriodMs, the first tick when the cue starts. Distinct from steady on (never on longer
+/// than a tick), the fault pattern (all three motors, 200 ms every 500 ms), the lost-camera pattern
+/// (the outer pair, 100 ms pulses once a second), waiting (the centre, 150 ms once a second) and
+/// test (300 ms steps): its ticks are half as long as any other pulse and it repeats half as often.
+constexpr uint32_t kCannotSeeTickMs = 50;
+constexpr uint32_t kCannotSeeGapMs = 100;
+constexpr uint32_t kCannotSeePeriodMs = 2000;
 /// Longest accepted frame on the wire (without delimiter); longer ones are dropped as corrupt.
 constexpr size_t kMaxFrame = 16;
 
@@ -85,6 +95,8 @@ class Controller {
   Mode mode() const { return mode_; }
   const Stats& stats() const { return stats_; }
   uint8_t commanded_motors() const { return motors_; }
+  /// The regions showing the cannot-see pattern (commanded, motor bit clear).
+  uint8_t commanded_cannot_see() const { return cannot_see_; }
 
   /// What the status report says about the board: set once by the board layer at start.
   void set_identity(const BuildInfo& build, ResetCause reset_cause, uint16_t watchdog_resets) {
@@ -112,6 +124,8 @@ class Controller {
   uint32_t start_ms_;
   Mode mode_ = Mode::kNormal;
   uint8_t motors_ = 0;
+  uint8_t cannot_see_ = 0;            ///< regions ticking (Command::cannot_see without motors_)
+  uint32_t cannot_see_since_ms_ = 0;  ///< when the ticking started (the pattern's phase)
   uint8_t last_seq_ = 0;
   bool have_seq_ = false;
   bool report_due_ = false;
@@ -122,6 +136,11 @@ class Controller {
 
 /// The pattern generator on its own (pure): outputs for `mode` at `elapsed_ms` after entering it.
 uint8_t pattern_outputs(Mode mode, uint8_t motors, uint32_t elapsed_ms);
+/// The cannot-see pattern on its own (pure): the outputs of the regions `cannot_see` at
+/// `elapsed_ms` after the cue started (the double tick, kCannotSeePeriodMs).
+uint8_t cannot_see_outputs(uint8_t cannot_see, uint32_t elapsed_ms);
+/// Normal mode: the motors steady on, the other regions of `cannot_see` ticking.
+uint8_t normal_outputs(uint8_t motors, uint8_t cannot_see, uint32_t cue_elapsed_ms);
 
 }  // namespace haptic
 }  // namespace glasses

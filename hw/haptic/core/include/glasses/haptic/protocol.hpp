@@ -4,9 +4,10 @@
 // Every packet is COBS(payload) followed by a 0x00 delimiter; the last two payload bytes are the
 // CRC-16/CCITT-FALSE of the bytes before them, high byte first; byte 0 says what the packet is.
 //
-// Host -> controller motor command (unchanged since version 1, so version 1 controllers obey it):
+// Host -> controller motor command (the version 1 form, so version 1 controllers obey it):
 // Payload, 6 bytes:  [0] kCommandVersion (1)          [1] sequence number (wraps at 256)
-//                    [2] motors: bit0 left, bit1 centre, bit2 right; bits 3..7 must be 0
+//                    [2] motors: bit0 left, bit1 centre, bit2 right; bits 3..5 "cannot see"
+//                        (firmware 2.1: bit3 left, bit4 centre, bit5 right); bits 6..7 must be 0
 //                    [3] pattern: 0 normal, 1 fault, 2 test, 3 lost camera, 4 waiting for
 //                        camera, 5 off (motors off, watchdog disarmed until the next packet)
 //                    [4] CRC-16/CCITT-FALSE of bytes 0..3, high byte   [5] low byte
@@ -43,10 +44,19 @@ constexpr uint8_t kMotorMask = 0x07;
 constexpr uint8_t kMotorLeft = 0x01;
 constexpr uint8_t kMotorCentre = 0x02;
 constexpr uint8_t kMotorRight = 0x04;
+/// Byte 2's "cannot see" bits (firmware 2.1.0; kept without a version change like patterns 3..5):
+/// the regions whose ground the host cannot see, bit kCannotSeeShift + i for region i (left,
+/// centre, right). A controller older than 2.1.0 rejects a packet with any of them set as a bad
+/// field, so its watchdog shows the fault pattern (safe) while the host sends them; packets
+/// without them are unchanged. A region with its motor bit set shows the motor (steady on).
+constexpr uint8_t kCannotSeeShift = 3;
+constexpr uint8_t kCannotSeeMask = 0x38;
+constexpr uint8_t kCommandByte2Mask = kMotorMask | kCannotSeeMask;  ///< bits 6..7 must be 0
 
-/// Patterns 3..5 were added without a version change: a controller that predates them rejects
-/// such a packet as a bad field, and its watchdog then shows the fault pattern (safe), while a
-/// version bump would have made it reject every packet of a newer host.
+/// Patterns 3..5 (and byte 2's "cannot see" bits) were added without a version change: a
+/// controller that predates them rejects such a packet as a bad field, and its watchdog then shows
+/// the fault pattern (safe), while a version bump would have made it reject every packet of a
+/// newer host.
 enum class Pattern : uint8_t {
   kNormal = 0,
   kFault = 1,
@@ -61,6 +71,9 @@ struct Command {
   uint8_t seq = 0;
   uint8_t motors = 0;  ///< kMotorLeft | kMotorCentre | kMotorRight
   Pattern pattern = Pattern::kNormal;
+  /// Regions whose ground cannot be seen, as motors (kMotorLeft | kMotorCentre | kMotorRight);
+  /// on the wire byte 2's bits 3..5. Used by the normal pattern only.
+  uint8_t cannot_see = 0;
 };
 
 enum class DecodeStatus : uint8_t { kOk, kBadLength, kBadCrc, kBadVersion, kBadField };
@@ -73,7 +86,8 @@ struct FirmwareVersion {
   uint8_t patch = 0;
 };
 /// The version of the firmware built from this tree (major = protocol version).
-constexpr FirmwareVersion kFirmwareVersion = {2, 0, 0};
+/// 2.1.0: byte 2's "cannot see" bits and their motor pattern.
+constexpr FirmwareVersion kFirmwareVersion = {2, 1, 0};
 /// -1, 0, 1 as a is older than, equal to or newer than b.
 int compare_versions(const FirmwareVersion& a, const FirmwareVersion& b);
 
