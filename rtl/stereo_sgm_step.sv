@@ -1,7 +1,11 @@
 // SPDX-License-Identifier: Apache-2.0
-// One SGM path step for all D disparities (spec section 5), combinational:
+// One SGM path step for N consecutive disparities d0 .. d0+N-1 (spec section 5), combinational:
 //   L(p, d) = C(p, d) + min(L(q, d), L(q, d-1) + P1, L(q, d+1) + P1, m + P2') - m
-// or L(p, d) = C(p, d) when the predecessor q lies outside the image.
+// or L(p, d) = C(p, d) when the predecessor q lies outside the image. With folding (rtl/README.md,
+// "Folding") the N lanes are one group of D/F disparities: the neighbours below the first lane and
+// above the last one come from the adjacent groups (lo_i = L(q, d0-1) when lo_ok_i, hi_i =
+// L(q, d0+N) when hi_ok_i; the ends of the disparity range have no neighbour there). Unfolded,
+// N = D and lo_ok_i = hi_ok_i = 0.
 //
 // SATURATE = 1 computes the same values with narrower logic: with r(d) = L(q, d) - m >= 0 and
 // rs(d) = min(r(d), P2'),
@@ -12,67 +16,84 @@
 // (path A), so path A keeps SATURATE = 0.
 module stereo_sgm_step
 #(
-  parameter int D = 64,
+  parameter int N = 64,
   parameter bit SATURATE = 1'b0
 ) (
-  input  logic [D*stereo_pkg::LW-1:0] prev_i,    // L(q, d) at [d*stereo_pkg::LW +: stereo_pkg::LW]
-  input  logic [stereo_pkg::LW-1:0]   min_i,     // m = min over d of L(q, d)
-  input  logic [D*stereo_pkg::CW-1:0] cost_i,
+  input  logic [N*stereo_pkg::LW-1:0] prev_i,    // L(q, d0+j) at [j*stereo_pkg::LW +: stereo_pkg::LW]
+  input  logic [stereo_pkg::LW-1:0]   lo_i,      // L(q, d0-1)
+  input  logic                        lo_ok_i,   // d0 > 0
+  input  logic [stereo_pkg::LW-1:0]   hi_i,      // L(q, d0+N)
+  input  logic                        hi_ok_i,   // d0 + N < D
+  input  logic [stereo_pkg::LW-1:0]   min_i,     // m = min over all d of L(q, d)
+  input  logic [N*stereo_pkg::CW-1:0] cost_i,
   input  logic [6:0]      p1_i,
   input  logic [7:0]      p2_i,      // P2' (already adapted to the intensity edge)
   input  logic            inside_i,  // q lies inside the image
-  output logic [D*stereo_pkg::LW-1:0] out_o
+  output logic [N*stereo_pkg::LW-1:0] out_o
 );
   `include "stereo_local.svh"
 
   if (SATURATE) begin : g_sat
-    logic [D*8-1:0] rs;   // min(L(q, d) - m, P2')
-    for (genvar d = 0; d < D; d++) begin : g_rs
+    // rs of lanes -1 .. N: [(j+1)*8 +: 8] for lane j.
+    logic [(N+2)*8-1:0] rs;
+    logic [(N+2)*LW-1:0] pv;   // L(q, .) of lanes -1 .. N
+    assign pv = {hi_i, prev_i, lo_i};
+    for (genvar j = 0; j < N + 2; j++) begin : g_rs
       logic [LW-1:0] r;
-      assign r = prev_i[d*LW +: LW] - min_i;
-      assign rs[d*8 +: 8] = (r < LW'(p2_i)) ? r[7:0] : p2_i;
+      assign r = pv[j*LW +: LW] - min_i;
+      assign rs[j*8 +: 8] = (r < LW'(p2_i)) ? r[7:0] : p2_i;
     end
-    for (genvar d = 0; d < D; d++) begin : g_d
-      logic [7:0]    nb;     // min(rs(d-1), rs(d+1))
+    for (genvar j = 0; j < N; j++) begin : g_d
+      logic [7:0]    lo, hi, nb;     // rs(d-1), rs(d+1), their minimum
+      logic          has_lo, has_hi;
       logic [LW-1:0] nb_p1, best;
-      if (d == 0) begin : g_first
-        assign nb = rs[8 +: 8];
-      end else if (d == D - 1) begin : g_last
-        assign nb = rs[(d-1)*8 +: 8];
-      end else begin : g_mid
-        assign nb = (rs[(d-1)*8 +: 8] < rs[(d+1)*8 +: 8]) ? rs[(d-1)*8 +: 8] : rs[(d+1)*8 +: 8];
+      assign lo = rs[j*8 +: 8];
+      assign hi = rs[(j+2)*8 +: 8];
+      assign has_lo = (j > 0) || lo_ok_i;
+      assign has_hi = (j < N - 1) || hi_ok_i;
+      always_comb begin
+        if (has_lo && has_hi) nb = (lo < hi) ? lo : hi;
+        else if (has_lo) nb = lo;
+        else nb = hi;
       end
       assign nb_p1 = LW'(nb) + LW'(p1_i);
-      assign best  = (nb_p1 < LW'(rs[d*8 +: 8])) ? nb_p1 : LW'(rs[d*8 +: 8]);
-      assign out_o[d*LW +: LW] = inside_i ? (best + LW'(cost_i[d*CW +: CW]))
-                                          : LW'(cost_i[d*CW +: CW]);
+      assign best  = (nb_p1 < LW'(rs[(j+1)*8 +: 8])) ? nb_p1 : LW'(rs[(j+1)*8 +: 8]);
+      assign out_o[j*LW +: LW] = inside_i ? (best + LW'(cost_i[j*CW +: CW]))
+                                          : LW'(cost_i[j*CW +: CW]);
     end
   end else begin : g_plain
     logic [LW:0] m_p2;
     assign m_p2 = {1'b0, min_i} + (LW+1)'(p2_i);
 
-    for (genvar d = 0; d < D; d++) begin : g_d
+    for (genvar j = 0; j < N; j++) begin : g_d
       logic [LW:0] same, best1, best2, best;
       logic [LW:0] rel;
-      assign same = {1'b0, prev_i[d*LW +: LW]};
-      if (d >= 1) begin : g_lo
-        logic [LW:0] lo;
-        assign lo    = {1'b0, prev_i[(d-1)*LW +: LW]} + (LW+1)'(p1_i);
-        assign best1 = (lo < same) ? lo : same;
-      end else begin : g_nolo
-        assign best1 = same;
+      logic [LW-1:0] lo_v, hi_v;
+      logic          has_lo, has_hi;
+      assign same = {1'b0, prev_i[j*LW +: LW]};
+      if (j >= 1) begin : g_lo_in
+        assign lo_v = prev_i[(j-1)*LW +: LW];
+        assign has_lo = 1'b1;
+      end else begin : g_lo_edge
+        assign lo_v = lo_i;
+        assign has_lo = lo_ok_i;
       end
-      if (d <= D - 2) begin : g_hi
-        logic [LW:0] hi;
-        assign hi    = {1'b0, prev_i[(d+1)*LW +: LW]} + (LW+1)'(p1_i);
-        assign best2 = (hi < m_p2) ? hi : m_p2;
-      end else begin : g_nohi
-        assign best2 = m_p2;
+      if (j <= N - 2) begin : g_hi_in
+        assign hi_v = prev_i[(j+1)*LW +: LW];
+        assign has_hi = 1'b1;
+      end else begin : g_hi_edge
+        assign hi_v = hi_i;
+        assign has_hi = hi_ok_i;
       end
+      logic [LW:0] lo, hi;
+      assign lo    = {1'b0, lo_v} + (LW+1)'(p1_i);
+      assign hi    = {1'b0, hi_v} + (LW+1)'(p1_i);
+      assign best1 = (has_lo && lo < same) ? lo : same;
+      assign best2 = (has_hi && hi < m_p2) ? hi : m_p2;
       assign best  = (best2 < best1) ? best2 : best1;
       assign rel   = best - {1'b0, min_i};     // 0 .. P2
-      assign out_o[d*LW +: LW] = inside_i ? (LW'(rel) + LW'(cost_i[d*CW +: CW]))
-                                          : LW'(cost_i[d*CW +: CW]);
+      assign out_o[j*LW +: LW] = inside_i ? (LW'(rel) + LW'(cost_i[j*CW +: CW]))
+                                          : LW'(cost_i[j*CW +: CW]);
     end
   end
 endmodule

@@ -2,13 +2,15 @@
 // The streaming stereo pipeline (docs/stereo-pipeline.md): rectify, census, costs, aggregate,
 // select, subpixel, median, output.
 //
-// Timing (rtl/README.md): the pipeline moves in "steps"; all registers advance together (en).
+// Timing (rtl/README.md): the pipeline moves in "steps"; all per-pixel registers advance together
+// (en). With folding (F > 1) a step is F consecutive clocks ("ticks"): en in the first, and the
+// folded stages (costs, aggregate, select) work on one group of D/F disparities per tick.
 // A frame is W*H input steps (one left+right pixel pair each) followed by LAT flush steps, with
-//   LAT = (RY + 1 + K) * W + RX + D + 21,   RX = CWIN / 2, RY = CHIN / 2,
-// K = the rectify lag in rows when rectification is on, else 0.
+//   LAT = (RY + 1 + K) * W + RX + D + 15 + ceil(6 / F),   RX = CWIN / 2, RY = CHIN / 2,
+// K = the rectify lag in rows when rectification is on, else 0 (F = 1: + 21).
 // Output word k (raster order) is pushed in step k + LAT and is on out_data_o from the next
-// clock. A step is taken in a clock when the output FIFO holds fewer than two words and, for an
-// input step, in_valid_i is high. There is no per-row overhead; in_ready_o is low during the
+// clock. A step is taken in a clock that is not one of the F-1 later clocks of a step when the
+// output FIFO holds fewer than two words and, for an input step, in_valid_i is high. There is no per-row overhead; in_ready_o is low during the
 // flush. A start-of-frame beat always begins a new frame (a truncated frame is dropped).
 module stereo_top
 #(
@@ -18,7 +20,8 @@ module stereo_top
   parameter int CWIN  = 9,
   parameter int CHIN  = 7,
   parameter int RROWS = 32,  // raw rows per camera in the rectify ring (even)
-  parameter int MIN_GS = 4   // smallest rectify grid shift the node memories hold (3..6)
+  parameter int MIN_GS = 4,  // smallest rectify grid shift the node memories hold (3..6)
+  parameter int F     = 1    // folding: D/F disparity lanes, F clocks per pixel (1, 2, 4, ...; D/F >= 2)
 ) (
   input  logic        clk_i,
   input  logic        rst_ni,
@@ -48,7 +51,11 @@ module stereo_top
   localparam int NB = CWIN * CHIN - 1;
   localparam int IW = $clog2(D);
   localparam int RL = 5;                // rectify stage delay (steps)
-  localparam int LAT_C = RX + D + 16 + RL;   // LAT = (RY + 1 + K) * W + LAT_C
+  // Ticks from the census output to the select input (costs 2 + aggregate 3 + 1): F ticks are one
+  // step, so folding shortens this part of LAT to ceil(FOLD_TICKS / F) steps (rtl/README.md).
+  localparam int FOLD_TICKS = 6;
+  localparam int LAT_C = RX + D + 16 + RL - FOLD_TICKS + (FOLD_TICKS + F - 1) / F;
+  localparam int GW = (F > 1) ? $clog2(F) : 1;
   localparam int SLW = $clog2(RROWS);
 
   // ---- registers ----
@@ -191,13 +198,32 @@ module stereo_top
   logic                 push;
   logic [PW-1:0]                 out_pos;
 
+  // Folding: a step is F clocks (ticks); busy in its F-1 later clocks, which always follow.
+  logic                 busy;
+  logic                 tick;         // a clock of a step: the folded stages advance
+  logic [GW-1:0]        grp;          // group of the census output the folded stages take
+  if (F == 1) begin : g_nofold
+    assign busy = 1'b0;
+    assign grp  = '0;
+  end else begin : g_fold
+    logic [GW-1:0] ph_q;              // clock of the step (0: a step may start)
+    always_ff @(posedge clk_i or negedge rst_ni) begin
+      if (!rst_ni) ph_q <= '0;
+      else if (tick) ph_q <= (ph_q == GW'(F - 1)) ? '0 : ph_q + GW'(1);
+    end
+    assign busy = ph_q != '0;
+    // The census output of step s is seen in the F ticks after its en: groups 0 .. F-1.
+    assign grp = ph_q - GW'(1);
+  end
+  assign tick = en || busy;
+
   assign input_step = run_q && (ys_q < $signed({1'b0, cfg_q[C_HEIGHT +: (YW-1)]}));
-  assign in_ready_o = room && (!run_q || input_step);
-  assign start      = room && in_valid_i && in_sof_i && (!run_q || input_step);
-  assign en         = start || (room && run_q && (!input_step || in_valid_i));
+  assign in_ready_o = room && (!run_q || input_step) && !busy;
+  assign start      = room && in_valid_i && in_sof_i && (!run_q || input_step) && !busy;
+  assign en         = start || (room && run_q && (!input_step || in_valid_i) && !busy);
   logic take;         // the step consumes the input beat (step 0 included)
   assign take       = start || (input_step && en);
-  assign set_drop   = room && in_valid_i && !in_sof_i && !run_q;
+  assign set_drop   = room && in_valid_i && !in_sof_i && !run_q && !busy;
   assign set_trunc  = start && run_q;
   assign set_eol_err = en && input_step && !start &&
                        (in_eol_i != ({1'b0, xs_q} + (XW+1)'(1) == {1'b0, cfg_q[C_WIDTH +: XW]}));
@@ -247,8 +273,8 @@ module stereo_top
   logic [NB-1:0] code_l, code_r;
   logic [3:0]    edge_c, edge_k;
   logic [PW-1:0]          pos_c, pos_k, pos_a, pos_s, pos_p, pos_m;
-  logic [D*CW-1:0] cost;
-  logic [D*SW-1:0] sum;
+  logic [(D/F)*CW-1:0] cost;
+  logic [(D/F)*SW-1:0] sum;
   logic [IW-1:0] dstar;
   logic          sel_valid;
   logic [SW-1:0] sm, s0, sp;
@@ -278,18 +304,22 @@ module stereo_top
     .code_l_o(code_l), .code_r_o(code_r), .edge_o(edge_c), .pos_o(pos_c)
   );
 
-  stereo_costs #(.D(D), .NB(NB)) u_costs (
-    .clk_i, .en_i(en), .clr_i(start), .code_l_i(code_l), .code_r_i(code_r), .edge_i(edge_c),
-    .pos_i(pos_c), .cost_o(cost), .edge_o(edge_k), .pos_o(pos_k)
+  // Folded stages: one token (pixel, group of D/F disparities) per tick.
+  logic [GW-1:0] grp_k, grp_kah, grp_a;
+  stereo_costs #(.D(D), .NB(NB), .F(F)) u_costs (
+    .clk_i, .en_i(tick), .clr_i(start), .code_l_i(code_l), .code_r_i(code_r), .edge_i(edge_c),
+    .pos_i(pos_c), .grp_i(grp), .cost_o(cost), .edge_o(edge_k), .pos_o(pos_k), .grp_o(grp_k),
+    .grp_ah_o(grp_kah)
   );
 
-  stereo_aggregate #(.MAX_W(MAX_W), .D(D), .NB(NB)) u_aggregate (
-    .clk_i, .en_i(en), .clr_i(start), .cfg_i(cfg_q), .cost_i(cost), .edge_i(edge_k),
-    .pos_i(pos_k), .sum_o(sum), .pos_o(pos_a)
+  stereo_aggregate #(.MAX_W(MAX_W), .D(D), .NB(NB), .F(F)) u_aggregate (
+    .clk_i, .en_i(tick), .clr_i(start), .cfg_i(cfg_q), .cost_i(cost), .edge_i(edge_k),
+    .pos_i(pos_k), .grp_i(grp_k), .grp_ah_i(grp_kah), .sum_o(sum),
+    .pos_o(pos_a), .grp_o(grp_a)
   );
 
-  stereo_select #(.D(D)) u_select (
-    .clk_i, .en_i(en), .clr_i(start), .cfg_i(cfg_q), .sum_i(sum), .pos_i(pos_a),
+  stereo_select #(.D(D), .F(F)) u_select (
+    .clk_i, .en_i(tick), .clr_i(start), .cfg_i(cfg_q), .sum_i(sum), .pos_i(pos_a), .grp_i(grp_a),
     .dstar_o(dstar), .valid_o(sel_valid), .sm_o(sm), .s0_o(s0), .sp_o(sp), .pos_o(pos_s)
   );
 

@@ -13,7 +13,8 @@ for f in "${files[@]}"; do srcs+=("$rtl/$f"); done
 
 status=0
 for params in "-GD=32 -GCWIN=5 -GCHIN=5" "-GD=64 -GCWIN=9 -GCHIN=7" "-GD=128 -GCWIN=9 -GCHIN=7" \
-              "-GD=64 -GCWIN=7 -GCHIN=7 -GMAX_W=752 -GMAX_H=480"; do
+              "-GD=64 -GCWIN=7 -GCHIN=7 -GMAX_W=752 -GMAX_H=480" "-GD=32 -GCWIN=5 -GCHIN=5 -GF=2" \
+              "-GD=64 -GCWIN=9 -GCHIN=7 -GF=4" "-GD=128 -GCWIN=9 -GCHIN=7 -GF=8"; do
   echo "verilator --lint-only -Wall $params"
   # shellcheck disable=SC2086
   if ! verilator --lint-only -Wall -I"$rtl" --top-module stereo_top $params "$rtl/stereo.vlt" "${srcs[@]}"; then

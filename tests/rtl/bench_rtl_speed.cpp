@@ -1,18 +1,20 @@
 // SPDX-License-Identifier: Apache-2.0
-// Verilator speed of the stereo_top speed build (d64_9x7_fast): simulated clocks and pixels per
-// second of CPU time for one 640x480 D64 frame on one core (glasses::rtl::run_frame: reset, the
-// register writes, W*H input clocks, the LAT flush). Counters "cycles_per_s", "pixels_per_s".
+// Verilator speed of the stereo_top speed builds (d64_9x7_fast; with GLASSES_RTL_FULL also the
+// folded d64_9x7_f4_fast): simulated clocks and pixels per second of CPU time for one 640x480 D64
+// frame on one core (glasses::rtl::run_frame: reset, the register writes, W*H input steps of F
+// clocks, the LAT flush). Counters "cycles_per_s", "pixels_per_s".
 #include <benchmark/benchmark.h>
 
 #include <opencv2/core.hpp>
+#include <string>
 
 #include "glasses/rtl/dut.hpp"
 #include "glasses/rtl/harness.hpp"
 
 namespace {
 
-void BM_RtlFrame640x480D64(benchmark::State& state) {
-  auto dut = glasses::rtl::make_dut("d64_9x7_fast");
+void BM_RtlFrame640x480D64(benchmark::State& state, const std::string& build) {
+  auto dut = glasses::rtl::make_dut(build);
   glasses::stereo::StereoConfig c;
   c.width = 640;
   c.height = 480;
@@ -35,8 +37,19 @@ void BM_RtlFrame640x480D64(benchmark::State& state) {
   state.counters["cycles_per_frame"] =
       static_cast<double>(cycles) / static_cast<double>(state.iterations());
 }
-BENCHMARK(BM_RtlFrame640x480D64)->Unit(benchmark::kMillisecond)->Iterations(2);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  for (const glasses::rtl::BuildInfo& b : glasses::rtl::builds()) {
+    if (!b.fast || b.disparities != 64) continue;
+    benchmark::RegisterBenchmark(("BM_RtlFrame640x480D64/" + b.name).c_str(), BM_RtlFrame640x480D64,
+                                 b.name)
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(2);
+  }
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

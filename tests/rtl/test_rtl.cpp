@@ -165,7 +165,7 @@ TEST(RtlD32, ConsecutiveFramesOfDifferentSizesAndParameters) {
   frames.back().config.lr_tolerance = 0;
   frames.back().config.uniqueness = 20;
   frames.back().config.p1 = 127;
-  frames.back().config.p2 = 255;
+  frames.back().config.p2 = stereo::max_p2(frames.back().config.census);  // the largest
   expect_ok(run_session(*dut, frames, {0.2, 0.2, 11, fst_path("d32_frames")}));
 }
 
@@ -360,6 +360,80 @@ TEST(RtlD128, MatchesModelWithBubblesAndBackpressure) {
   expect_ok(run_session(*dut, frames, {0.2, 0.2, 17, fst_path("d128_stall")}));
 }
 
+// ---- folding (rtl/README.md, "Folding"): every folded regression build (F > 1) ----
+
+std::vector<BuildInfo> folded_builds() {
+  std::vector<BuildInfo> out;
+  for (const BuildInfo& b : builds()) {
+    if (b.fold > 1 && !b.fast) out.push_back(b);
+  }
+  return out;
+}
+
+// The folded builds exist with -DGLASSES_RTL_FOLD=ON (D32 F = 2, 4, D64 F = 4) or
+// -DGLASSES_RTL_FULL=ON (make test-rtl-full); without them the RtlFold tests are skipped.
+constexpr const char* kNoFoldedBuild =
+    "no folded build (configure with -DGLASSES_RTL_FOLD=ON, or make test-rtl-full)";
+
+TEST(RtlFold, MatchesModelWithoutStallsAtFClocksPerPixel) {
+  if (folded_builds().empty()) GTEST_SKIP() << kNoFoldedBuild;
+  for (const BuildInfo& b : folded_builds()) {
+    SCOPED_TRACE(b.name);
+    auto dut = make_dut(b.name);
+    const int w = b.disparities + 16, h = b.census_h + 6;
+    const SessionReport r =
+        run_session(*dut, {frame(b, w, h, 51)}, {0.0, 0.0, 1, fst_path(b.name + "_plain")});
+    expect_ok(r);
+    // One pixel per F clocks: step k in clock F*k, word k pushed in step k + LAT, taken in the
+    // clock after.
+    const long lat = latency_steps(b, w);
+    EXPECT_EQ(r.frames[0].last_out_cycle - r.frames[0].first_in_cycle,
+              static_cast<std::uint64_t>(b.fold * (static_cast<long>(w) * h - 1 + lat) + 1));
+  }
+}
+
+TEST(RtlFold, MatchesModelWithBubblesBackpressureAndParameters) {
+  if (folded_builds().empty()) GTEST_SKIP() << kNoFoldedBuild;
+  for (const BuildInfo& b : folded_builds()) {
+    SCOPED_TRACE(b.name);
+    auto dut = make_dut(b.name);
+    const int w = b.disparities + 24;
+    std::vector<FrameSpec> frames{frame(b, w, 12, 61), frame(b, w + 7, 9, 62),
+                                  frame(b, b.disparities + 3, 8, 63)};
+    frames[1].config.uniqueness = 15;
+    frames[1].config.lr_tolerance = 0;
+    frames[1].config.p1 = 4;
+    frames[1].config.p2 = 60;
+    frames[1].config.fit = stereo::SubpixelFit::kParabola;
+    frames[2].config.median = false;
+    frames[2].config.lr_tolerance = -1;
+    frames[2].config.edge_threshold = 0;
+    frames[2].config.p1 = 127;
+    frames[2].config.p2 = stereo::max_p2(frames[2].config.census);
+    frames[2].rect = random_table(frames[2].config.width, 8, 4, 63, 2.0);
+    expect_ok(run_session(*dut, frames, {0.3, 0.3, 19, fst_path(b.name + "_stall")}));
+  }
+}
+
+TEST(RtlFold, RecoversFromTruncatedFrameAndReset) {
+  if (folded_builds().empty()) GTEST_SKIP() << kNoFoldedBuild;
+  for (const BuildInfo& b : folded_builds()) {
+    SCOPED_TRACE(b.name);
+    auto dut = make_dut(b.name);
+    const int w = b.disparities + 10;
+    std::vector<FrameSpec> frames;
+    frames.push_back(frame(b, w, 12, 71));
+    frames.back().truncate_after = w * 7 + 5;
+    frames.push_back(frame(b, w + 2, 10, 72));
+    frames.back().truncate_after = w * 5 + 17;
+    frames.back().reset_after = true;
+    frames.push_back(frame(b, w - 3, 11, 73));
+    const SessionReport r = run_session(*dut, frames, {0.1, 0.2, 5, fst_path(b.name + "_trunc")});
+    expect_ok(r);
+    EXPECT_EQ(r.frames[2].words_out, (w - 3) * 11);
+  }
+}
+
 // ---- the engine ----
 
 TEST(RtlEngine, AgreesWithModelEngine) {
@@ -438,7 +512,11 @@ TEST(RtlEngine, RefusesUnbuiltParameters) {
   o.config.height = 12;
   o.config.disparities = 64;
   o.config.census = CensusWindow::k5x5;
-  EXPECT_THROW((void)stereo::make_engine("rtl", o), glasses::Error);
+  bool d64_5x5_built = false;  // (the full matrix of make test-rtl-full builds every window)
+  for (const BuildInfo& b : builds()) d64_5x5_built |= b.disparities == 64 && b.census_w == 5;
+  if (!d64_5x5_built) {
+    EXPECT_THROW((void)stereo::make_engine("rtl", o), glasses::Error);
+  }
   o.config.census = CensusWindow::k9x7;
   o.config.width = 2000;
   EXPECT_THROW((void)stereo::make_engine("rtl", o), glasses::Error);

@@ -70,7 +70,8 @@ SvaRun run_frame_breaking(const std::string& build, Breakage breakage, Fault fau
   std::optional<long> release_at;  // clock at which the sink takes words again
   bool stalled_last = false;       // in the last clock the source was stalled on a full FIFO
   std::uint8_t corrupt = 0;        // XOR applied to the offered left pixel (source breakage)
-  for (long clk = 0; clk < 4 * (pixels + latency_steps(b, w)) && run.words < pixels; ++clk) {
+  for (long clk = 0; clk < 4L * b.fold * (pixels + latency_steps(b, w)) && run.words < pixels;
+       ++clk) {
     if (stalled_last && !run.broke && breakage != Breakage::kNone) {
       run.broke = true;
       if (breakage == Breakage::kSourceChangesBeat) corrupt = 0x5a;

@@ -98,8 +98,13 @@ TEST(FastEngine, CompilesScalarAndSimdTargets) {
 
 struct Penalties {
   int p1;
-  int p2;
+  int p2;  // kWindowMaxP2: the window's largest P2 (stereo::max_p2)
 };
+
+constexpr int kWindowMaxP2 = -1;
+int penalty_p2(const Penalties& p, CensusWindow window) {
+  return p.p2 == kWindowMaxP2 ? stereo::max_p2(window) : p.p2;
+}
 
 using SweepParam = std::tuple<int, CensusWindow, Penalties>;
 class FastSweep : public ::testing::TestWithParam<SweepParam> {};
@@ -113,7 +118,7 @@ TEST_P(FastSweep, FastEqualsModel) {
   for (const auto& [w, h] : sizes) {
     StereoConfig c = make_config(w, h, D, window);
     c.p1 = penalties.p1;
-    c.p2 = penalties.p2;
+    c.p2 = penalty_p2(penalties, window);
     for (int kind = 0; kind < 2; ++kind) {
       const test::ImagePair pair = kind == 0 ? test::random_noise_pair(w, h, ++seed)
                                              : test::random_shifted_pair(w, h, D, ++seed);
@@ -128,17 +133,17 @@ TEST_P(FastSweep, FastEqualsModel) {
 
 INSTANTIATE_TEST_SUITE_P(
     All, FastSweep,
-    ::testing::Combine(::testing::Values(32, 64, 128),
-                       ::testing::Values(CensusWindow::k5x5, CensusWindow::k7x7,
-                                         CensusWindow::k9x7),
-                       ::testing::Values(Penalties{10, 120}, Penalties{0, 0}, Penalties{127, 255},
-                                         Penalties{0, 255}, Penalties{127, 127})),
+    ::testing::Combine(
+        ::testing::Values(32, 64, 128),
+        ::testing::Values(CensusWindow::k5x5, CensusWindow::k7x7, CensusWindow::k9x7),
+        ::testing::Values(Penalties{10, 120}, Penalties{0, 0}, Penalties{127, kWindowMaxP2},
+                          Penalties{0, kWindowMaxP2}, Penalties{127, 127})),
     [](const ::testing::TestParamInfo<SweepParam>& param_info) {
       const Penalties p = std::get<2>(param_info.param);
       return fmt::format("D{}_{}_P{}_{}", std::get<0>(param_info.param),
                          stereo::census_width(std::get<1>(param_info.param)) * 10 +
                              stereo::census_height(std::get<1>(param_info.param)),
-                         p.p1, p.p2);
+                         p.p1, penalty_p2(p, std::get<1>(param_info.param)));
     });
 
 // ---- 2. Selection parameters: uniqueness, left-right tolerance, fit, median ----
@@ -177,11 +182,11 @@ TEST(FastEngine, EdgeThresholds) {
   std::uint32_t seed = 700;
   for (const int e : {0, 1, 4, 8, 40, 255}) {
     for (const Penalties pen :
-         {Penalties{10, 120}, Penalties{100, 120}, Penalties{0, 1}, Penalties{127, 255}}) {
+         {Penalties{10, 120}, Penalties{100, 120}, Penalties{0, 1}, Penalties{127, kWindowMaxP2}}) {
       StereoConfig c = make_config(97, 15, 64);
       c.edge_threshold = e;
       c.p1 = pen.p1;
-      c.p2 = pen.p2;
+      c.p2 = penalty_p2(pen, c.census);
       const test::ImagePair pair = test::random_shifted_pair(c.width, c.height, 64, ++seed);
       const cv::Mat expected = run_model(c, pair);
       const std::string err = check_all_targets(c, pair, expected, 1 + e % 3);
@@ -201,7 +206,7 @@ TEST(FastEngine, RenormalisationBranch) {
     stereo::set_fast_engine_rebase_threshold_for_testing(threshold);
     for (const int D : {32, 128}) {
       StereoConfig c = make_config(D + 70, 25, D);
-      c.p2 = 200;
+      c.p2 = stereo::max_p2(c.census);  // the largest path values
       const test::ImagePair pair = test::random_shifted_pair(c.width, c.height, D, ++seed);
       const cv::Mat expected = run_model(c, pair);
       const std::string err = check_all_targets(c, pair, expected, 2);

@@ -42,9 +42,14 @@ std::string compare(const StereoConfig& c, const test::ImagePair& pair,
 
 struct Penalties {
   int p1;
-  int p2;
+  int p2;    // kWindowMaxP2: the window's largest P2 (stereo::max_p2)
   int edge;  // E
 };
+
+constexpr int kWindowMaxP2 = -1;
+int penalty_p2(const Penalties& p, CensusWindow window) {
+  return p.p2 == kWindowMaxP2 ? stereo::max_p2(window) : p.p2;
+}
 
 using SweepParam = std::tuple<int, CensusWindow, Penalties>;
 
@@ -83,7 +88,7 @@ TEST_P(Sweep, ModelEqualsReference) {
           c.disparities = D;
           c.census = window;
           c.p1 = penalties.p1;
-          c.p2 = penalties.p2;
+          c.p2 = penalty_p2(penalties, window);
           c.edge_threshold = penalties.edge;
           c.uniqueness = uniqueness;
           c.lr_tolerance = tolerance;
@@ -110,7 +115,7 @@ std::string sweep_name(const ::testing::TestParamInfo<SweepParam>& param_info) {
   const auto [D, window, p] = param_info.param;
   const int w = stereo::census_width(window);
   const int h = stereo::census_height(window);
-  return fmt::format("D{}_w{}by{}_P{}_{}_E{}", D, w, h, p.p1, p.p2, p.edge);
+  return fmt::format("D{}_w{}by{}_P{}_{}_E{}", D, w, h, p.p1, penalty_p2(p, window), p.edge);
 }
 
 const auto kWindows = ::testing::Values(CensusWindow::k5x5, CensusWindow::k7x7, CensusWindow::k9x7);
@@ -124,8 +129,9 @@ INSTANTIATE_TEST_SUITE_P(
                                          Penalties{0, 40, 8}, Penalties{10, 120, 0},
                                          Penalties{10, 120, 8}, Penalties{10, 120, 1},
                                          Penalties{30, 30, 8}, Penalties{21, 41, 4},
-                                         Penalties{127, 127, 8}, Penalties{127, 255, 8},
-                                         Penalties{127, 255, 255}, Penalties{1, 255, 20})),
+                                         Penalties{127, 127, 8}, Penalties{127, kWindowMaxP2, 8},
+                                         Penalties{127, kWindowMaxP2, 255},
+                                         Penalties{1, kWindowMaxP2, 20})),
     sweep_name);
 
 // D = 128 is the slowest: half the penalty sets, still with every corner.
@@ -134,7 +140,8 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Combine(::testing::Values(128), kWindows,
                        ::testing::Values(Penalties{0, 0, 8}, Penalties{0, 40, 0},
                                          Penalties{10, 120, 8}, Penalties{21, 41, 4},
-                                         Penalties{127, 127, 8}, Penalties{127, 255, 255})),
+                                         Penalties{127, 127, 8},
+                                         Penalties{127, kWindowMaxP2, 255})),
     sweep_name);
 
 // ---- 2. Rectification tables ----

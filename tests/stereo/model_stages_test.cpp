@@ -12,6 +12,7 @@
 
 #include "glasses/model/model.hpp"
 #include "glasses/reference/reference.hpp"
+#include "glasses/stereo/error.hpp"
 #include "reference_support.hpp"
 
 namespace glasses {
@@ -36,9 +37,9 @@ std::uint64_t model_census(const cv::Mat& image, int x, int y, CensusWindow wind
 std::vector<int> model_step(const std::vector<int>& prev, const std::vector<int>& cost, int p1,
                             int p2) {
   const int D = static_cast<int>(prev.size());
-  std::vector<std::uint16_t> p(prev.begin(), prev.end());
+  std::vector<std::uint8_t> p(prev.begin(), prev.end());
   std::vector<std::uint8_t> c(cost.begin(), cost.end());
-  std::vector<std::uint16_t> out(D);
+  std::vector<std::uint8_t> out(D);
   model::sgm_step(p.data(), c.data(), D, p1, p2, out.data());
   return {out.begin(), out.end()};
 }
@@ -156,21 +157,29 @@ TEST_P(HandCases, SgmStepLastDisparityAndLimits) {
     std::vector<int> prev(64);
     std::vector<int> cost(64);
     for (int d = 0; d < 64; ++d) {
-      prev[d] = (d * 37) % 300;
+      prev[d] = (d * 37) % 256;
       cost[d] = (d * 11) % 63;
     }
     EXPECT_EQ(GetParam().step(prev, cost, 0, 0), cost);
   }
   {
-    // The maxima: L reaches N + P2 = 62 + 255 = 317.
-    std::vector<int> prev(128, 317);
+    // The maxima: L reaches N + P2 = 62 + 193 = 255, the largest 8-bit path value.
+    std::vector<int> prev(128, 255);
     prev[0] = 0;
     const std::vector<int> cost(128, 62);
-    std::vector<int> expected(128, 317);
+    std::vector<int> expected(128, 255);
     expected[0] = 62;
     expected[1] = 62 + 127;
-    EXPECT_EQ(GetParam().step(prev, cost, 127, 255), expected);
-    EXPECT_EQ(GetParam().step(std::vector<int>(128, 317), cost, 127, 255), cost);
+    EXPECT_EQ(GetParam().step(prev, cost, 127, 193), expected);
+    EXPECT_EQ(GetParam().step(std::vector<int>(128, 255), cost, 127, 193), cost);
+  }
+  {
+    // One above the bound (P2 = 194 with N = 62): a path value of 256 does not fit 8 bits, and
+    // both implementations refuse it instead of wrapping.
+    std::vector<int> prev(64, 255);
+    prev[0] = 0;
+    const std::vector<int> cost(64, 62);
+    EXPECT_THROW(GetParam().step(prev, cost, 127, 194), glasses::Error);
   }
 }
 
@@ -259,7 +268,7 @@ TEST(StagesModelVsReference, SgmStepRandom) {
   for (int trial = 0; trial < 300; ++trial) {
     const int D = 32 << (trial % 3);
     const int p1 = std::uniform_int_distribution<int>(0, 127)(gen);
-    const int p2 = std::uniform_int_distribution<int>(p1, 255)(gen);
+    const int p2 = std::uniform_int_distribution<int>(p1, stereo::max_p2(CensusWindow::k9x7))(gen);
     const int n = std::uniform_int_distribution<int>(0, 62)(gen);
     std::uniform_int_distribution<int> cost_value(0, n);
     std::uniform_int_distribution<int> base(0, 62);

@@ -23,7 +23,11 @@ void StereoOptions::add_to(CLI::App& cmd) {
   cmd.add_option("--p1", p1,
                  fmt::format("SGM penalty P1, 0..{} (default {})", stereo::kMaxP1, defaults.p1));
   cmd.add_option("--p2", p2,
-                 fmt::format("SGM penalty P2, P1..{} (default {})", stereo::kMaxP2, defaults.p2));
+                 fmt::format("SGM penalty P2, P1..255-N: {} for 9x7, {} for 7x7, {} for 5x5 "
+                             "(default {})",
+                             stereo::max_p2(stereo::CensusWindow::k9x7),
+                             stereo::max_p2(stereo::CensusWindow::k7x7),
+                             stereo::max_p2(stereo::CensusWindow::k5x5), defaults.p2));
   cmd.add_option("--edge-threshold", edge_threshold,
                  fmt::format("intensity step from which P2 is halved, 0 = off (default {})",
                              defaults.edge_threshold));

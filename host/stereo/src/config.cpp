@@ -33,6 +33,10 @@ int census_bits(CensusWindow w) {
   return census_width(w) * census_height(w) - 1;
 }
 
+int max_p2(CensusWindow w) {
+  return kMaxPathValue - census_bits(w);
+}
+
 std::string_view to_string(CensusWindow w) {
   switch (w) {
     case CensusWindow::k5x5:
@@ -80,8 +84,9 @@ std::string StereoConfig::validate_parameters() const {
     return fmt::format("disparities must be 32, 64 or 128, not {}", disparities);
   }
   if (p1 < 0 || p1 > kMaxP1) return fmt::format("P1 must be in 0..{}, not {}", kMaxP1, p1);
-  if (p2 < p1 || p2 > kMaxP2) {
-    return fmt::format("P2 must be in P1..{} (P1 = {}), not {}", kMaxP2, p1, p2);
+  if (p2 < p1 || p2 > max_p2(census)) {
+    return fmt::format("P2 must be in P1..{} (P1 = {}; at most 255 - {} for the {} window), not {}",
+                       max_p2(census), p1, census_bits(census), to_string(census), p2);
   }
   if (edge_threshold < 0 || edge_threshold > kMaxEdgeThreshold) {
     return fmt::format("edge threshold must be in 0..{} (0 = off), not {}", kMaxEdgeThreshold,

@@ -5,6 +5,8 @@
 // median), and output rows leave in raster order.
 #include "glasses/model/model.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <array>
 #include <limits>
@@ -49,8 +51,8 @@ std::uint64_t census_code(const cv::Mat& image, int x, int y, CensusWindow windo
   return census_from_rows(row_at, image.cols, x, y, rx, ry);
 }
 
-void sgm_step(const std::uint16_t* prev, const std::uint8_t* cost, int disparities, int p1, int p2,
-              std::uint16_t* out) {
+void sgm_step(const std::uint8_t* prev, const std::uint8_t* cost, int disparities, int p1, int p2,
+              std::uint8_t* out) {
   if (prev == nullptr) {
     for (int d = 0; d < disparities; ++d) out[d] = cost[d];
     return;
@@ -61,7 +63,13 @@ void sgm_step(const std::uint16_t* prev, const std::uint8_t* cost, int dispariti
     int best = std::min<int>(prev[d], m + p2);
     if (d >= 1) best = std::min<int>(best, prev[d - 1] + p1);
     if (d <= disparities - 2) best = std::min<int>(best, prev[d + 1] + p1);
-    out[d] = static_cast<std::uint16_t>(cost[d] + best - m);
+    // <= N + P2 <= 255 for every valid configuration (docs/stereo-pipeline.md, section 5).
+    const int value = cost[d] + best - m;
+    if (value > stereo::kMaxPathValue) {
+      throw Error(fmt::format("model: SGM path value {} exceeds 8 bits (P2 {} above its bound?)",
+                              value, p2));
+    }
+    out[d] = static_cast<std::uint8_t>(value);
   }
 }
 
@@ -94,8 +102,9 @@ struct StereoModel::State {
   // costs: one row of C(x, d).
   std::vector<std::uint8_t> cost;
   // aggregate: previous and current rows of paths B, C, E; one pixel of path A; S of the row.
-  std::array<std::vector<std::uint16_t>, 3> prev_path, cur_path;
-  std::vector<std::uint16_t> path_a_prev, path_a_cur, sum;
+  std::array<std::vector<std::uint8_t>, 3> prev_path, cur_path;  // 8-bit path values
+  std::vector<std::uint8_t> path_a_prev, path_a_cur;
+  std::vector<std::uint16_t> sum;
   // select: the row's words before the median.
   std::vector<std::uint16_t> words;
   std::vector<int> right_winner;

@@ -228,7 +228,11 @@ Volume path_costs(const Volume& cost, const cv::Mat& left, Path path, int p1, in
       for (int d = 0; d < D; ++d) {
         const int best = std::min(std::min(padded[d + 1], m + P2e),
                                   std::min(padded[d] + p1, padded[d + 2] + p1));
-        Lp[d] = static_cast<Volume::Value>(Cp[d] + best - m);
+        const int value = Cp[d] + best - m;
+        // <= N + P2' <= 255 when P2 respects its bound (docs/stereo-pipeline.md, section 5).
+        require(value <= stereo::kMaxPathValue,
+                "path_costs: a path value exceeds 8 bits (P2 above 255 - N?)");
+        Lp[d] = static_cast<Volume::Value>(value);
       }
     }
   }

@@ -4,11 +4,8 @@
 #include <verilated_cov.h>
 #include <verilated_fst_c.h>
 
-#include "Vstereo_d128_9x7.h"
-#include "Vstereo_d32_5x5.h"
 #include "Vstereo_d32_5x5___024root.h"
-#include "Vstereo_d64_9x7.h"
-#include "Vstereo_d64_9x7_fast.h"
+#include "dut_builds.inc"  // generated: the Verilated builds' headers
 #include "glasses/rtl/dut.hpp"
 #include "glasses/stereo/error.hpp"
 
@@ -196,24 +193,51 @@ class DutImpl final : public Dut {
 
 }  // namespace
 
+// The kinds of build (sim/verilator/CMakeLists.txt): "plant" (assertions, SVA, trace, coverage,
+// the writable signals of the fault-planting tests), "check" (assertions, SVA, trace), "fast".
+namespace {
+enum class Kind { plant, check, fast };
+
+template <Kind kKind>
+BuildInfo build_info(const char* name, int d, int cw, int ch, int fold) {
+  return BuildInfo{name,
+                   d,
+                   cw,
+                   ch,
+                   kMaxW,
+                   kMaxH,
+                   kKind == Kind::fast,
+                   kKind == Kind::plant,
+                   kKind != Kind::fast,
+                   kRectRows,
+                   kMinGridShift,
+                   fold};
+}
+
+template <class V, Kind kKind>
+std::unique_ptr<Dut> make_impl(const BuildInfo& b) {
+  if constexpr (kKind == Kind::plant) return std::make_unique<DutImpl<V, true, true, true>>(b);
+  if constexpr (kKind == Kind::check) return std::make_unique<DutImpl<V, true, false>>(b);
+  if constexpr (kKind == Kind::fast) return std::make_unique<DutImpl<V, false, false>>(b);
+}
+}  // namespace
+
 std::vector<BuildInfo> builds() {
-  return {
-      {"d32_5x5", 32, 5, 5, kMaxW, kMaxH, false, true, true, kRectRows, kMinGridShift},
-      {"d64_9x7", 64, 9, 7, kMaxW, kMaxH, false, false, true, kRectRows, kMinGridShift},
-      {"d128_9x7", 128, 9, 7, kMaxW, kMaxH, false, false, true, kRectRows, kMinGridShift},
-      {"d64_9x7_fast", 64, 9, 7, kMaxW, kMaxH, true, false, false, kRectRows, kMinGridShift},
-  };
+  std::vector<BuildInfo> all;
+#define GLASSES_RTL_BUILD(id, d, cw, ch, f, kind) \
+  all.push_back(build_info<Kind::kind>(#id, d, cw, ch, f));
+#include "dut_builds.inc"
+#undef GLASSES_RTL_BUILD
+  return all;
 }
 
 std::unique_ptr<Dut> make_dut(std::string_view build) {
   for (const BuildInfo& b : builds()) {
     if (b.name != build) continue;
-    if (b.name == "d32_5x5") return std::make_unique<DutImpl<Vstereo_d32_5x5, true, true, true>>(b);
-    if (b.name == "d64_9x7") return std::make_unique<DutImpl<Vstereo_d64_9x7, true, false>>(b);
-    if (b.name == "d128_9x7") return std::make_unique<DutImpl<Vstereo_d128_9x7, true, false>>(b);
-    if (b.name == "d64_9x7_fast") {
-      return std::make_unique<DutImpl<Vstereo_d64_9x7_fast, false, false>>(b);
-    }
+#define GLASSES_RTL_BUILD(id, d, cw, ch, f, kind) \
+  if (b.name == #id) return make_impl<Vstereo_##id, Kind::kind>(b);
+#include "dut_builds.inc"
+#undef GLASSES_RTL_BUILD
   }
   throw Error("rtl: no Verilated build named '" + std::string(build) + "'");
 }

@@ -24,6 +24,7 @@ constexpr std::uint8_t kRegLatency = link::pipeline_reg::kLatency;
 
 // The documented control rule: steps, the two-word output FIFO, frame start and end.
 struct Control {
+  int busy = 0;  // clocks of the current step still to come (a step is F clocks)
   bool run = false;
   long s = 0;
   long w = 0, h = 0, lat = 0;
@@ -34,8 +35,12 @@ struct Control {
 }  // namespace
 
 long latency_steps(const BuildInfo& b, int width, int rect_lag) {
+  // The folded stages' 6 ticks (census output to select input) are ceil(6 / F) steps.
+  constexpr int kFoldTicks = 6;
   const int rx = b.census_w / 2, ry = b.census_h / 2;
-  return static_cast<long>(ry + 1 + rect_lag) * width + rx + b.disparities + 21;
+  const int folded_steps = (kFoldTicks + b.fold - 1) / b.fold;
+  return static_cast<long>(ry + 1 + rect_lag) * width + rx + b.disparities + 21 - kFoldTicks +
+         folded_steps;
 }
 
 namespace {
@@ -108,7 +113,8 @@ SessionReport run_impl(Dut& dut, const std::vector<FrameSpec>& frames, const Run
     const long lat = latency_steps(b, fs.config.width, lag[f]);
     fr.expected_words = fs.truncate_after >= 0 ? std::max(0L, fs.truncate_after - lat) : n;
     rep.frames.push_back(fr);
-    budget += static_cast<double>(n + lat) * 3.0 / ((1.0 - opt.in_bubble) * (1.0 - opt.out_stall));
+    budget += static_cast<double>(n + lat) * 3.0 * b.fold /
+              ((1.0 - opt.in_bubble) * (1.0 - opt.out_stall));
   }
 
   dut.reset(4);
@@ -193,7 +199,8 @@ SessionReport run_impl(Dut& dut, const std::vector<FrameSpec>& frames, const Run
     // The documented rule for this clock.
     const bool room = ctl.fifo.size() < 2;
     const bool input_step = ctl.run && ctl.s < ctl.w * ctl.h;
-    const bool exp_in_ready = room && (!ctl.run || input_step);
+    const bool busy = ctl.busy > 0;
+    const bool exp_in_ready = !busy && room && (!ctl.run || input_step);
     const bool exp_out_valid = !ctl.fifo.empty();
     if (out.in_ready != exp_in_ready || out.out_valid != exp_out_valid) {
       ++rep.timing_errors;
@@ -228,9 +235,11 @@ SessionReport run_impl(Dut& dut, const std::vector<FrameSpec>& frames, const Run
         }
       }
     }
-    const bool start = room && in.in_valid && in.sof && (!ctl.run || input_step);
-    const bool en = start || (room && ctl.run && (!input_step || in.in_valid));
+    const bool start = !busy && room && in.in_valid && in.sof && (!ctl.run || input_step);
+    const bool en = start || (!busy && room && ctl.run && (!input_step || in.in_valid));
+    if (busy) --ctl.busy;
     if (en) {
+      ctl.busy = b.fold - 1;
       const long k = start ? 0 : ctl.s;
       if (start) {
         const FrameSpec& fs = frames[src_f];
@@ -328,7 +337,7 @@ void run_frame(Dut& dut, const stereo::StereoConfig& config, const stereo::RectT
     (void)dut.clock(in);
   }
   const long n = static_cast<long>(w) * h;
-  const double budget = 3.0 * static_cast<double>(n + latency_steps(b, w, lag)) + 1000.0;
+  const double budget = 3.0 * b.fold * static_cast<double>(n + latency_steps(b, w, lag)) + 1000.0;
   long sent = 0, got = 0;
   const std::uint64_t c0 = dut.cycles();
   while (got < n) {

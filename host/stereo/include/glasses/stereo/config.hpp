@@ -29,7 +29,11 @@ bool parse_subpixel_fit(std::string_view text, SubpixelFit& out);
 
 /// Limits of the run-time parameters; the bit widths of docs/stereo-pipeline.md depend on them.
 inline constexpr int kMaxP1 = 127;
-inline constexpr int kMaxP2 = 255;
+/// Largest path value: SGM path values are 8 bits (docs/stereo-pipeline.md, section 5).
+inline constexpr int kMaxPathValue = 255;
+/// Largest P2 for a window: path values stay within kMaxPathValue when N + P2 <= 255, N the census
+/// bits (193 for 9x7, 207 for 7x7, 231 for 5x5).
+int max_p2(CensusWindow w);
 inline constexpr int kMaxUniqueness = 99;
 inline constexpr int kMaxLrTolerance = 7;
 inline constexpr int kMaxEdgeThreshold = 255;
@@ -40,7 +44,7 @@ struct StereoConfig {
   int disparities = 64;  ///< search range D: 32, 64 or 128; d in [0, D-1]
   CensusWindow census = CensusWindow::k9x7;
   int p1 = 12;             ///< SGM small penalty, 0..kMaxP1
-  int p2 = 120;            ///< SGM large penalty, p1..kMaxP2
+  int p2 = 120;            ///< SGM large penalty, p1..max_p2(census)
   int edge_threshold = 8;  ///< intensity step (0..255) from which P2 is halved; 0 disables
   int uniqueness = 0;      ///< percent, 0..kMaxUniqueness; 0 disables the test
   int lr_tolerance = 3;    ///< left-right tolerance in pixels, 0..kMaxLrTolerance; -1 disables

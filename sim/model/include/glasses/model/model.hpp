@@ -18,9 +18,11 @@ namespace glasses::model {
 /// Stage functions, exposed so tests can check them on hand-computed cases.
 /// Census code of pixel (x, y) of an 8-bit image (spec section 3).
 std::uint64_t census_code(const cv::Mat& image, int x, int y, stereo::CensusWindow window);
-/// One SGM step (spec section 5): prev = L_r(q, .) (D values), cost = C(p, .), out = L_r(p, .).
-void sgm_step(const std::uint16_t* prev, const std::uint8_t* cost, int disparities, int p1, int p2,
-              std::uint16_t* out);
+/// One SGM step (spec section 5): prev = L_r(q, .) (D values), cost = C(p, .), out = L_r(p, .),
+/// path values of 8 bits. Throws glasses::Error when a value exceeds 255, which the spec's bound
+/// P2 <= 255 - N rules out.
+void sgm_step(const std::uint8_t* prev, const std::uint8_t* cost, int disparities, int p1, int p2,
+              std::uint8_t* out);
 /// P2 of one path step (spec section 5): halved, not below P1, when the left image's intensity
 /// changes by at least the edge threshold between the predecessor and the pixel.
 int effective_p2(const stereo::StereoConfig& config, int intensity_step);

@@ -24,6 +24,7 @@ struct BuildInfo {
   bool trace = false;      ///< FST tracing compiled in
   int rect_rows = 0;       ///< RROWS: raw rows per camera in the rectify ring
   int min_grid_shift = 0;  ///< MIN_GS: smallest rectify grid shift the node memories hold
+  int fold = 1;  ///< F: D/F disparity lanes, F clocks per pixel (rtl/README.md, "Folding")
 };
 
 /// Input pins driven for the next clock.
