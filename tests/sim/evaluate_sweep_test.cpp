@@ -36,9 +36,16 @@ std::string scenario(const char* name) {
 }
 
 TEST_F(SimSweep, QuickSweepComputesWhatAWearerFeels) {
+  // With the disparity confidence on (off by default, docs/ground.md "Confidence"): it is what turns
+  // a plain floor into "unknown" and so into the cannot-see cue checked below.
+  {
+    std::ofstream config(path("confidence.yaml"));
+    config << "ground:\n  obstacle: {support_radius_px: 4, invalid_ground_fraction: 0.5}\n";
+  }
   const auto r = glasses::test::run_glasses(fmt::format(
-      "sim evaluate --sweep quick --max-frames 50 --scenario {} {} --json {}",
-      scenario("sweep_free.yaml"), scenario("sweep_obstacles.yaml"), path("sweep.json")));
+      "sim evaluate --sweep quick --max-frames 50 --config {} --scenario {} {} --json {}",
+      path("confidence.yaml"), scenario("sweep_free.yaml"), scenario("sweep_obstacles.yaml"),
+      path("sweep.json")));
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("| walk | texture |"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("motor on, free walk"), std::string::npos) << r.output;
@@ -72,7 +79,7 @@ TEST_F(SimSweep, QuickSweepComputesWhatAWearerFeels) {
     const double blind = c["cannot_see"]["share"].get<double>();
     EXPECT_GE(blind, 0.0);
     EXPECT_LE(blind, 1.0);
-    EXPECT_LE(c["cannot_see"]["all_motors_on_frames"].get<long>(),
+    EXPECT_LE(c["cannot_see"]["all_three_without_cause_frames"].get<long>(),
               c["cannot_see"]["frames"].get<long>());
     if (w["texture"] == "plain" && w["base"] == "sweep_free") {
       plain_seen = true;
