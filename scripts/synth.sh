@@ -18,8 +18,8 @@ for f in $files; do srcs="$srcs $rtl/$f"; done
 
 configs=("$@")
 if [ "${#configs[@]}" -eq 0 ]; then
-  # The folded configurations the glasses can run (F = 4), and 640x480 D64 unfolded for comparison.
-  configs=(320x240_D64_F4 640x480_D64_F4 752x480_D64_F4 320x240_D128_F4 640x480_D64)
+  # The folded configurations the glasses can run (F = 2, 4), and 640x480 D64 unfolded to compare.
+  configs=(320x240_D64_F4 640x480_D64_F2 640x480_D64_F4 752x480_D64_F4 320x240_D128_F4 640x480_D64)
 fi
 
 for cfg in "${configs[@]}"; do
