@@ -8,29 +8,19 @@
 #include <limits>
 
 #include "glasses/stereo/error.hpp"
+#include "map_access.hpp"
 
 namespace glasses::feedback {
 namespace {
 
-int scale(double f, int n) {
-  return std::clamp(static_cast<int>(std::floor(f * n)), 0, n);
-}
+using detail::scale;
 
 }  // namespace
 
 void count_regions(const FeedbackConfig& config, const ground::ObstacleMap& map,
                    std::array<RegionCounts, 3>& out) {
+  detail::check_map(map);
   const cv::Mat& labels = map.labels;
-  if (labels.type() != CV_8UC1) {
-    throw Error(
-        fmt::format("feedback: obstacle map labels must be CV_8UC1, not type {}", labels.type()));
-  }
-  const cv::Mat& depth = map.depth_m;
-  const bool have_depth = !depth.empty();
-  if (have_depth && (depth.type() != CV_32FC1 || depth.size() != labels.size())) {
-    throw Error(fmt::format("feedback: obstacle map depth must be empty or CV_32FC1 {}x{}",
-                            labels.cols, labels.rows));
-  }
   const auto obstacle = static_cast<std::uint8_t>(ground::Label::kObstacle);
   const auto dropoff = static_cast<std::uint8_t>(ground::Label::kDropOff);
   const auto outside = static_cast<std::uint8_t>(ground::Label::kOutside);

@@ -8,13 +8,12 @@
 #include <cmath>
 
 #include "glasses/stereo/error.hpp"
+#include "map_access.hpp"
 
 namespace glasses::feedback {
 namespace {
 
-int scale(double f, int n) {
-  return std::clamp(static_cast<int>(std::floor(f * n)), 0, n);
-}
+using detail::scale;
 
 constexpr std::uint8_t kNone = 0, kObstacleClass = 1, kDropOffClass = 2;
 
@@ -54,16 +53,9 @@ bool HazardFinder::find(const FeedbackConfig& config, const ground::ObstacleMap&
   blobs_.clear();
   components_ = 0;
   const cv::Mat& labels = map.labels;
-  if (labels.type() != CV_8UC1) {
-    throw Error(
-        fmt::format("feedback: obstacle map labels must be CV_8UC1, not type {}", labels.type()));
-  }
+  detail::check_map(map);
   const cv::Mat& depth = map.depth_m;
   const bool have_depth = !depth.empty();
-  if (have_depth && (depth.type() != CV_32FC1 || depth.size() != labels.size())) {
-    throw Error(fmt::format("feedback: obstacle map depth must be empty or CV_32FC1 {}x{}",
-                            labels.cols, labels.rows));
-  }
   const ground::CameraGeometry& cam = map.camera;
   if (!(cam.focal_px > 0) || (!have_depth && !(cam.height_m > 0))) return false;
   reserve_for(labels.cols, labels.rows);
