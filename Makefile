@@ -7,7 +7,7 @@ CMAKE_FLAGS ?=
 DATA ?=
 DEMO_OUT ?= out/demo
 
-.PHONY: all deps configure build test test-rtl test-rtl-full bench-rtl demo bench bench-engine bench-accuracy bench-link soak-link lint lint-rtl synth format clean fuzz synth-board bench-flash cross test-arm package test-sanitize eval-sweep
+.PHONY: all deps configure build test test-rtl test-rtl-full bench-rtl demo bench bench-engine bench-accuracy bench-link soak-link lint lint-rtl synth synth-stages format clean fuzz synth-board bench-flash cross test-arm package test-sanitize eval-sweep
 
 all: build
 
@@ -109,6 +109,10 @@ lint-rtl: deps
 
 synth: deps
 	@SYNTH_OUT=$(CURDIR)/$(BUILD)/synth bash scripts/synth.sh
+# Resources per stage against the folding F (hierarchical synthesis; SYNTH_STAGES='640x480_D64 1 2 4').
+SYNTH_STAGES ?= 640x480_D64 1 2 4
+synth-stages: deps
+	@SYNTH_OUT=$(CURDIR)/$(BUILD)/synth-stages bash scripts/synth_stages.sh $(SYNTH_STAGES)
 synth-board: deps ; @SYNTH_OUT=$(CURDIR)/$(BUILD)/synth-board bash scripts/synth_board.sh
 
 # libFuzzer targets (tests/fuzz/README.md): clang build in $(FUZZ_BUILD), each target FUZZ_RUNS inputs

@@ -11,8 +11,11 @@
 //   tick t+3 : S registered (outputs)
 //   tick t+2+TM : group minima of B, C, E; the pixel's minima (running minimum over the groups)
 //                 written to their memories with the last group
-// Path A's minimum m(p-1) over all D disparities is a running minimum over the groups: complete
-// with p-1's last group, one register, used by all groups of p (the pipeline's only loop).
+// Path A's minimum m(p-1) over all D disparities: F = 1, a combinational tree over L_A(p-1, .)
+// and one register (the pipeline's one-clock loop). F > 1 (section "path A" below, rtl/README.md
+// "Path A's loop"): m(p) = min(A(p) - m(p-1), P2' + Cmin(p)) with A(p) and Cmin(p) from pipelined
+// trees that do not depend on m, so the loop m(p-1) -> m(p) is a subtract, a compare and a mux;
+// L_A's terms u without m are computed at tick t, one tick before the step.
 // Memory addresses: F = 1, the column (as before folding); F > 1, the raster index mod (W + 1)
 // (a slot counter): path B's predecessor of pixel (x, y) is then in the slot that (x, y) itself
 // overwrites, C's in the next, E's in the one after, so no value is overwritten before it is read
@@ -216,62 +219,189 @@ module stereo_aggregate
   end
   assign mq = {mrd_e_q, mrd_c_q, mrd_b_q};
 
-  // ---- tick t+1: path values ----
-  // Path A: ring of F slots of L values, L_A(p-1, .) of the group at t+1 in slot 0; the new values
-  // enter slot F-1 (so at t+2 they are in slot F-1).
-  logic [D*LW-1:0] la_ring;
-  logic [L*LW-1:0] la_d;
-  logic [LW-1:0]   ma;            // m(p-1) for the token at t+1
-  logic [LW-1:0]   la_lo, la_hi;  // L_A(p-1, g*L - 1), L_A(p-1, g*L + L)
-  logic [LW-1:0]   amin_run;      // running minimum of L_A(p, .) over the groups so far
-  logic [LW-1:0]   amin_q;        // amin_run of the last tick: m(p-1) when the token is a first group
-  for (genvar s = 0; s < F - 1; s++) begin : g_arot
+  // ---- path A ----
+  // A ring of NSA slots of L values that rotates by one slot per tick; the new values enter the
+  // last slot, so at t+2 they are in slot NSA-1. F = 1: slot 0 = L_A(p-1, .) at t+1. F > 1: F-1
+  // slots, slot 0 = L_A(p-1, g) of the token at t (its group one pixel before).
+  localparam int NSA = (F == 1) ? 1 : F - 1;
+  logic [NSA*L*LW-1:0] la_ring;
+  logic [L*LW-1:0]     la_d;      // L_A of the token at t+1
+  for (genvar s = 0; s < NSA - 1; s++) begin : g_arot
     always_ff @(posedge clk_i) begin
       if (en_i) la_ring[s*L*LW +: L*LW] <= la_ring[(s+1)*L*LW +: L*LW];
     end
   end
   always_ff @(posedge clk_i) begin
-    if (en_i) la_ring[(F-1)*L*LW +: L*LW] <= la_d;
+    if (en_i) la_ring[(NSA-1)*L*LW +: L*LW] <= la_d;
   end
-  logic [LW-1:0] amin_grp;
-  logic [$clog2(L)-1:0] amin_idx_unused;
-  stereo_min_tree #(.N(L), .W(LW), .REG_EVERY(0)) u_min_a (
-    .clk_i, .en_i,
-    .val_i(la_d),
-    .min_o(amin_grp),
-    .idx_o(amin_idx_unused)
-  );
+
   if (F == 1) begin : g_a_plain
-    assign ma = amin_q;
-    assign la_lo = '0;
-    assign la_hi = '0;
-    assign amin_run = amin_grp;
+    // m(p-1) = the minimum of L_A(p-1, .) over all D, registered: the one-clock loop la_d ->
+    // min tree -> amin_q -> step (rtl/README.md, "Path A's loop").
+    logic [LW-1:0] amin_grp, amin_q;
+    logic [$clog2(L)-1:0] amin_idx_unused;
+    stereo_min_tree #(.N(L), .W(LW), .REG_EVERY(0)) u_min_a (
+      .clk_i, .en_i,
+      .val_i(la_d),
+      .min_o(amin_grp),
+      .idx_o(amin_idx_unused)
+    );
+    always_ff @(posedge clk_i) begin
+      if (en_i) amin_q <= amin_grp;
+    end
+    // The plain form: the saturating form (B, C, E) would save 1.5 k LUTs at D64 but puts the
+    // subtraction of the minimum first, lengthening the loop from 33 to 36 logic levels.
+    stereo_sgm_step #(.N(L), .SATURATE(1'b0)) u_step_a (
+      .prev_i(la_ring[0 +: L*LW]), .lo_i({LW{1'b0}}), .lo_ok_i(1'b0), .hi_i({LW{1'b0}}),
+      .hi_ok_i(1'b0),
+      .min_i(amin_q), .cost_i(cost_q), .p1_i(cfg_i[C_P1 +: 7]), .p2_i(p2e[0 +: 8]),
+      .inside_i(left_ok), .out_o(la_d)
+    );
   end else begin : g_a_fold
-    logic [LW-1:0] mhold_q, alo_q;
+    // F > 1 (rtl/README.md, "Path A's loop"): with q = p-1, P2' = pixel p's P2 and
+    //   u(d) = C(p, d) + min(L(q, d), L(q, d-1) + P1, L(q, d+1) + P1)   (no m in it)
+    //   L(p, d) = min(u(d) - m(q), C(p, d) + P2')                          (= spec section 5)
+    //   m(p)    = min(A(p) - m(q), P2' + Cmin(p)),  A(p) = min_d u(d), Cmin(p) = min_d C(p, d)
+    // (q outside the image: L = C, m(p) = Cmin(p)). u is computed one tick early (tick t, from
+    // cost_i and ring slot 0 = L(q, g)), registered, and also fed to a tree with a register
+    // inside and a running minimum over the groups: A(p) and Cmin(p) are registered in the tick of
+    // p+1's first group at t+1, where m(p) is a subtract, a compare and a multiplexer. The
+    // loops: m(p-1) -> m(p) (that) and L(q, g+1) -> L(p, g) (the upper neighbour of the last lane,
+    // one tick at F = 2: an add, a compare, the subtract and the minimum with C + P2').
+    // Terms of u at tick t: lane 0 of group g > 0 takes the lower neighbour L(q, g*L - 1) (alo_q:
+    // slot 0's last value one tick before); the last lane's upper neighbour L(q, g*L + L) is not there yet (F = 2), so
+    // its term C(p, g*L + L - 1) + P1 + L(q, g*L + L) (= xb one tick later) is added to the last
+    // lane's u at t+1 and, as the tree's input, to lane 0 of the next group's u (so A(p) sees it
+    // exactly once).
+    localparam int UW = 9;   // u and the terms: C + P1 + L <= 62 + 127 + 317 < 512
+    localparam int LA = $clog2(L);
+    localparam int KA = (2 * LA - 1) / 4;   // tree levels of A in tick t (0: all in t+1)
+    localparam int KC = (LA + 1) / 2;       // tree levels of Cmin in tick t
+
+    logic [L*LW-1:0] lq1;      // tick t: L(q, g) of the token at t
+    logic [LW-1:0]   alo_q;    // tick t: L(q, g*L - 1) (the last value of slot 0 one tick before)
+    logic            has_lo;   // tick t: g > 0
+    logic [UW-1:0]   cp_last_q;   // C(p, g*L + L - 1) + P1 of the token at t+1
+    logic [UW-1:0]   xb;          // cp_last_q + L(q', g'*L) with (q', g') the token at t's
+                                  // predecessor: the upper-neighbour term of the token at t+1's
+                                  // last lane, and the lower cross term of the token at t
+    assign lq1    = la_ring[0 +: L*LW];
+    assign has_lo = grp_i != '0;
     always_ff @(posedge clk_i) begin
       if (en_i) begin
-        if (first_q) mhold_q <= amin_q;
-        alo_q <= la_ring[(L-1)*LW +: LW];
+        alo_q     <= lq1[(L-1)*LW +: LW];
+        cp_last_q <= UW'(cost_i[(L-1)*CW +: CW]) + UW'(cfg_i[C_P1 +: 7]);
       end
     end
-    assign ma = first_q ? amin_q : mhold_q;
-    assign la_lo = alo_q;
-    assign la_hi = la_ring[L*LW +: LW];
-    assign amin_run = (first_q || amin_grp < amin_q) ? amin_grp : amin_q;
-  end
-  always_ff @(posedge clk_i) begin
-    if (en_i) amin_q <= amin_run;
+    assign xb = cp_last_q + UW'(lq1[0 +: LW]);
+
+    // ---- tick t: u of the token at t ----
+    logic [L*UW-1:0] u;        // u(g*L + j) without the last lane's upper neighbour
+    logic [L*UW-1:0] ua;       // the tree's inputs: u, lane 0 with xb when g > 0
+    logic [L*UW-1:0] u_q;      // u at t+1
+    for (genvar j = 0; j < L; j++) begin : g_u
+      logic [LW-1:0] lo, hi, nb;
+      logic          lo_ok, hi_ok;
+      logic [UW-1:0] cs, cp, z;
+      if (j >= 1) begin : g_lo_in
+        assign lo = lq1[(j-1)*LW +: LW];
+        assign lo_ok = 1'b1;
+      end else begin : g_lo_edge
+        assign lo = alo_q;
+        assign lo_ok = has_lo;
+      end
+      if (j <= L - 2) begin : g_hi_in
+        assign hi = lq1[(j+1)*LW +: LW];
+        assign hi_ok = 1'b1;
+      end else begin : g_hi_edge
+        assign hi = '0;
+        assign hi_ok = 1'b0;
+      end
+      always_comb begin
+        if (lo_ok && hi_ok) nb = (hi < lo) ? hi : lo;
+        else if (lo_ok) nb = lo;
+        else nb = hi;
+      end
+      assign cs = UW'(cost_i[j*CW +: CW]) + UW'(lq1[j*LW +: LW]);
+      assign cp = UW'(cost_i[j*CW +: CW]) + UW'(cfg_i[C_P1 +: 7]);
+      assign z  = cp + UW'(nb);
+      assign u[j*UW +: UW] = ((lo_ok || hi_ok) && z < cs) ? z : cs;
+      if (j == 0) begin : g_ua_x
+        // xb joins the early term cs, not u: no extra level on the tree's input.
+        logic [UW-1:0] csx;
+        assign csx = (has_lo && xb < cs) ? xb : cs;
+        assign ua[0 +: UW] = (z < csx) ? z : csx;
+      end else begin : g_ua
+        assign ua[j*UW +: UW] = u[j*UW +: UW];
+      end
+    end
+    always_ff @(posedge clk_i) begin
+      if (en_i) u_q <= u;
+    end
+
+    // ---- trees: A and Cmin of the token at t, finished at t+1, running minima over the groups ----
+    logic [UW-1:0] a_grp, arun_d, arun_q;   // arun_q: A(p) in the tick of p+1's first group at t+1
+    logic [CW-1:0] c_grp, crun_d, crun_q;   // the same for Cmin(p)
+    logic [LA-1:0] a_idx_unused, c_idx_unused;
+    if (KA == 0) begin : g_ta_late
+      // The whole tree at t+1, on u_q (lane 0 with its xb of tick t).
+      logic [UW-1:0] ua0_q;
+      always_ff @(posedge clk_i) begin
+        if (en_i) ua0_q <= ua[0 +: UW];
+      end
+      stereo_min_tree #(.N(L), .W(UW), .REG_EVERY(0)) u_tree_a (
+        .clk_i, .en_i, .val_i({u_q[L*UW-1:UW], ua0_q}), .min_o(a_grp), .idx_o(a_idx_unused)
+      );
+    end else begin : g_ta_split
+      stereo_min_tree #(.N(L), .W(UW), .REG_AT(KA)) u_tree_a (
+        .clk_i, .en_i, .val_i(ua), .min_o(a_grp), .idx_o(a_idx_unused)
+      );
+    end
+    stereo_min_tree #(.N(L), .W(CW), .REG_AT(KC)) u_tree_c (
+      .clk_i, .en_i, .val_i(cost_i), .min_o(c_grp), .idx_o(c_idx_unused)
+    );
+    assign arun_d = (first_q || a_grp < arun_q) ? a_grp : arun_q;
+    assign crun_d = (first_q || c_grp < crun_q) ? c_grp : crun_q;
+    always_ff @(posedge clk_i) begin
+      if (en_i) begin
+        arun_q <= arun_d;
+        crun_q <= crun_d;
+      end
+    end
+
+    // ---- tick t+1: m(p-1) and the token's L_A ----
+    logic [7:0]    p2a_q;      // P2' of the token at t+2 (= of p-1 in p's first group)
+    logic          ina_q;      // the same token's predecessor lies inside the image
+    logic [LW-1:0] mhold_q;    // m(p-1) for the groups of p after the first
+    logic [UW-1:0] m_a, m_b, m_px;
+    logic [LW-1:0] ma;         // m(p-1) for the token at t+1
+    always_ff @(posedge clk_i) begin
+      if (en_i) begin
+        p2a_q   <= p2e[0 +: 8];
+        ina_q   <= left_ok;
+        mhold_q <= ma;
+      end
+    end
+    assign m_a  = arun_q - UW'(mhold_q);
+    assign m_b  = UW'(p2a_q) + UW'(crun_q);
+    assign m_px = !ina_q ? UW'(crun_q) : (m_b < m_a) ? m_b : m_a;
+    assign ma   = first_q ? LW'(m_px) : mhold_q;
+
+    for (genvar j = 0; j < L; j++) begin : g_l
+      logic [UW-1:0] uf, r, c2, best;
+      if (j == L - 1) begin : g_uf_hi
+        assign uf = (!last_q && xb < u_q[j*UW +: UW]) ? xb : u_q[j*UW +: UW];
+      end else begin : g_uf
+        assign uf = u_q[j*UW +: UW];
+      end
+      assign r    = uf - UW'(ma);
+      assign c2   = UW'(cost_q[j*CW +: CW]) + UW'(p2e[0 +: 8]);
+      assign best = (c2 < r) ? c2 : r;
+      assign la_d[j*LW +: LW] = left_ok ? LW'(best) : LW'(cost_q[j*CW +: CW]);
+    end
   end
 
   logic [3*L*LW-1:0] lbce_d;
-  // Path A's step in the plain form: the saturating form (B, C, E) would save 1.5 k LUTs at D64 but
-  // puts the subtraction of the minimum first, lengthening path A's one-clock loop from 33 to 36
-  // logic levels (stereo_aggregate alone, yosys synth_xilinx -family xc6s).
-  stereo_sgm_step #(.N(L), .SATURATE(1'b0)) u_step_a (
-    .prev_i(la_ring[0 +: L*LW]), .lo_i(la_lo), .lo_ok_i(!first_q), .hi_i(la_hi), .hi_ok_i(!last_q),
-    .min_i(ma), .cost_i(cost_q), .p1_i(cfg_i[C_P1 +: 7]), .p2_i(p2e[0 +: 8]),
-    .inside_i(left_ok), .out_o(la_d)
-  );
   stereo_sgm_step #(.N(L), .SATURATE(1'b1)) u_step_b (
     .prev_i(lq[0 +: L*LW]), .lo_i(lq_lo[0 +: LW]), .lo_ok_i(!first_q), .hi_i(lq_hi[0 +: LW]),
     .hi_ok_i(!last_q), .min_i(mq[0 +: LW]), .cost_i(cost_q), .p1_i(cfg_i[C_P1 +: 7]),
@@ -295,7 +425,7 @@ module stereo_aggregate
 
   // ---- tick t+2: S = L_A + L_B + L_C + L_E ----
   logic [L*LW-1:0] la_new;   // L_A of the token at t+2
-  assign la_new = la_ring[(F-1)*L*LW +: L*LW];
+  assign la_new = la_ring[(NSA-1)*L*LW +: L*LW];
   for (genvar d = 0; d < L; d++) begin : g_sum
     logic [SW-1:0] ab, ce;
     assign ab = SW'(la_new[d*LW +: LW]) + SW'(lbce_q[d*LW +: LW]);

@@ -100,11 +100,21 @@ module stereo_costs
   assign grp_ah_o = grp_q;
 
   for (genvar d = 0; d < L; d++) begin : g_d
-    logic [G*6-1:0] x;
-    logic [GP*3-1:0] grp;
+    logic [GP*6-1:0] x;
     logic [PAIRS*4-1:0] pair_q;
     logic inside_q;
-    assign x = {{(G*6 - NB){1'b0}}, code_l_i ^ cur[d*NB +: NB]};
+    assign x = {{(GP*6 - NB){1'b0}}, code_l_i ^ cur[d*NB +: NB]};
+`ifdef VERILATOR
+    // (Simulation form) each pair sum as one population count of its 12 bits (a few host
+    // instructions instead of the compressors bit by bit); the same value as the two pop6 below
+    // (scripts/lint-rtl.sh proves the two forms of this module equivalent with yosys).
+    always_ff @(posedge clk_i) begin
+      if (en_i) begin
+        for (int k = 0; k < PAIRS; k++) begin
+          pair_q[k*4 +: 4] <= 4'($countones(x[k*12 +: 12]));
+        end
+`else
+    logic [GP*3-1:0] grp;
     for (genvar k = 0; k < GP; k++) begin : g_grp
       if (k < G) begin : g_real
         assign grp[k*3 +: 3] = pop6(x[k*6 +: 6]);
@@ -117,6 +127,7 @@ module stereo_costs
         for (int k = 0; k < PAIRS; k++) begin
           pair_q[k*4 +: 4] <= {1'b0, grp[(2*k)*3 +: 3]} + {1'b0, grp[(2*k+1)*3 +: 3]};
         end
+`endif
         // Disparity g*L + d has a right pixel: x >= g*L + d.
         if (F == 1) inside_q <= (d == 0) || (pos_i[YW +: XW] >= XW'(d));
         else inside_q <= {1'b0, pos_i[YW +: XW]} >= (XW+1)'({grp_i, LIW'(d)});

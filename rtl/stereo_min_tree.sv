@@ -1,11 +1,15 @@
 // SPDX-License-Identifier: Apache-2.0
 // Minimum of N values and the smallest index attaining it, as a binary comparison tree. A register
-// follows every REG_EVERY levels and the last level (REG_EVERY = 0: purely combinational).
-// Latency: 0 when REG_EVERY = 0, else ceil(log2(N) / REG_EVERY) enabled clocks.
+// follows every REG_EVERY levels and the last level (REG_EVERY = 0: purely combinational), or,
+// with REG_AT > 0, only level REG_AT (the levels after it combinational: a tree that ends in the
+// logic after it, e.g. a running minimum).
+// Latency: 0 when REG_EVERY = 0 and REG_AT = 0; 1 with REG_AT > 0; else
+// ceil(log2(N) / REG_EVERY) enabled clocks.
 module stereo_min_tree #(
   parameter int N         = 64,
   parameter int W         = 11,
   parameter int REG_EVERY = 2,
+  parameter int REG_AT    = 0,   // > 0: register after this level only (<= log2(N)), REG_EVERY unused
   parameter int IW        = (N > 1) ? $clog2(N) : 1
 ) (
   input  logic           clk_i,
@@ -35,7 +39,8 @@ module stereo_min_tree #(
     localparam int NODES = NP >> l;
     localparam int OFF_IN = 2 * NP - ((2 * NP) >> (l - 1));
     localparam int OFF = 2 * NP - ((2 * NP) >> l);
-    localparam bit REG = (REG_EVERY != 0) && ((l % REG_EVERY == 0) || (l == LEVELS));
+    localparam bit REG = (REG_AT > 0) ? (l == REG_AT)
+                                      : (REG_EVERY != 0) && ((l % REG_EVERY == 0) || (l == LEVELS));
     for (genvar n = 0; n < NODES; n++) begin : g_node
       logic [W-1:0]  a_v, b_v, r_v;
       logic [IW-1:0] a_i, b_i, r_i;

@@ -13,7 +13,8 @@
 // (a neighbour with r > P2' gives more than P2' either way, and rs(d) <= P2' makes the P2' term
 // redundant): one 8-bit neighbour compare and one P1 adder per d instead of two 10-bit adders and
 // three 10-bit compares. The subtraction of m then comes first, which lengthens a loop through m
-// (path A), so path A keeps SATURATE = 0.
+// (path A), so path A keeps SATURATE = 0 at F = 1; folded (F > 1) path A does not use this module
+// (stereo_aggregate: the terms without m one tick early, m subtracted last).
 module stereo_sgm_step
 #(
   parameter int N = 64,

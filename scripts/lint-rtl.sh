@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: Apache-2.0
 # Lint of rtl/: verilator --lint-only -Wall (zero warnings; waivers with reasons in rtl/stereo.vlt)
-# for each Verilated parameter set, then an iverilog -g2012 elaboration of stereo_top.
+# for each Verilated parameter set, then an iverilog -g2012 elaboration of stereo_top, then the
+# yosys equivalence of every Verilator-only form (scripts/rtl_equiv.sh).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 rtl="$root/rtl"
@@ -28,6 +29,10 @@ trap 'rm -rf "$tmp"' EXIT
 if ! iverilog -g2012 -DSYNTHESIS -I"$rtl" -s stereo_top -o "$tmp/stereo_top.vvp" "${srcs[@]}"; then
   status=1
 fi
+# Verilator-only forms (`ifdef VERILATOR) equal the synthesised ones (yosys), and the check fails
+# on a copy whose forms are changed by one bit.
+if ! bash "$root/scripts/rtl_equiv.sh"; then status=1; fi
+if ! bash "$root/scripts/rtl_equiv.sh" --self-test; then status=1; fi
 if ! bash "$root/hw/glasses/lint.sh"; then status=1; fi
 if [ "$status" -eq 0 ]; then echo "lint-rtl: clean"; else echo "lint-rtl: FAILED"; fi
 exit "$status"

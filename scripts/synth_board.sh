@@ -5,7 +5,7 @@
 # approach of scripts/synth.sh. Writes build/synth-board/summary.json (one object per config: lut,
 # ff, ramb16, ramb8, dsp, logic_levels, seconds, ...) and prints a table. Logs:
 # build/synth-board/<config>.log.
-# Usage: scripts/synth_board.sh [config ...]   configs: WxH_D<d>[_<window>], e.g. 320x240_D64,
+# Usage: scripts/synth_board.sh [config ...]   configs: WxH_D<d>[_<window>][_F<f>], e.g. 752x480_D64_F2,
 #                                              or a board module alone: module:<name>
 #        SYNTH_SUMMARY_ONLY=1 scripts/synth_board.sh [config ...]   rebuild the summary only
 set -euo pipefail
@@ -21,7 +21,8 @@ stereo_files="stereo_pkg.sv stereo_delay.sv stereo_rectify.sv stereo_min_tree.sv
 board_files="glasses_sync.sv glasses_reset_sync.sv glasses_clocks.sv glasses_cdc_fifo.sv glasses_fifo_sync.sv
              glasses_sensor_rx.sv glasses_pair_align.sv glasses_sensor_trigger.sv glasses_i2c_master.sv
              glasses_sensor_init.sv glasses_i2c_slave.sv glasses_regs.sv glasses_framer.sv
-             glasses_fx2_writer.sv glasses_board.sv"
+             glasses_fx2_writer.sv glasses_flash_spi.sv glasses_flash_ctrl.sv glasses_icap_seq.sv
+             glasses_icap_if.sv glasses_flash.sv glasses_board.sv"
 srcs=""
 for f in $stereo_files; do srcs="$srcs $rtl/$f"; done
 for f in $board_files; do srcs="$srcs $brd/$f"; done
@@ -29,7 +30,8 @@ srcs="$srcs $top_dir/glasses_board_top.sv"
 
 configs=("$@")
 if [ "${#configs[@]}" -eq 0 ]; then
-  configs=(320x240_D64 752x480_D64)
+  # F = 2 at the native size: the unfolded 752x480 D64 pipeline does not fit the XC6SLX75.
+  configs=(320x240_D64 752x480_D64_F2)
 fi
 
 for cfg in "${configs[@]}"; do
@@ -41,14 +43,23 @@ for cfg in "${configs[@]}"; do
     echo "synth $cfg -> $log"
   else
     top=glasses_board_top
-    size="${cfg%%_*}"; rest="${cfg#*_D}"
-    w="${size%x*}"; h="${size#*x}"; d="${rest%%_*}"
-    win="9x7"; [[ "$rest" == *_* ]] && win="${rest#*_}"
+    # WxH_D<d>[_<cw>x<ch>][_F<f>], as scripts/synth.sh.
+    IFS=_ read -r -a parts <<< "$cfg"
+    size="${parts[0]}"; w="${size%x*}"; h="${size#*x}"; d=""; win="9x7"; fold=1
+    for p in "${parts[@]:1}"; do
+      case "$p" in
+        D*) d="${p#D}" ;;
+        F*) fold="${p#F}" ;;
+        *x*) win="$p" ;;
+        *) echo "synth_board.sh: config $cfg: unknown part '$p' (WxH_D<d>[_<cw>x<ch>][_F<f>])" >&2; exit 2 ;;
+      esac
+    done
+    if [ -z "$d" ]; then echo "synth_board.sh: config $cfg has no _D<d>" >&2; exit 2; fi
     cw="${win%x*}"; ch="${win#*x}"
     # Rectify ring rows of the shipped calibrations (rtl/README.md, "Rectify"), as scripts/synth.sh.
     rr=42; [ "$h" -le 240 ] && rr=20
-    chparam="chparam -set MAX_W $w -set MAX_H $h -set D $d -set CWIN $cw -set CHIN $ch -set RROWS $rr $top;"
-    echo "synth $cfg (MAX_W=$w MAX_H=$h D=$d window $win RROWS=$rr) -> $log"
+    chparam="chparam -set MAX_W $w -set MAX_H $h -set D $d -set CWIN $cw -set CHIN $ch -set RROWS $rr -set F $fold $top;"
+    echo "synth $cfg (MAX_W=$w MAX_H=$h D=$d window $win RROWS=$rr F=$fold) -> $log"
   fi
   start=$(date +%s)
   if ! yosys -l "$log" -q -p "

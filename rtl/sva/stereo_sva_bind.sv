@@ -13,17 +13,29 @@ bind stereo_output stereo_output_sva u_output_sva (
   .sof_o, .eol_o, .cnt_q
 );
 
-bind stereo_census stereo_pos_sva u_pos_sva (.clk_i, .en_i, .clr_i, .cfg_i, .pos_o);
+// The stages have no reset port: the checkers take stereo_top's (they disarm until a frame start).
+bind stereo_census stereo_pos_sva u_pos_sva (
+  .clk_i, .rst_ni(stereo_top.rst_ni), .en_i, .clr_i, .cfg_i, .pos_o
+);
 // The folded stages' token streams (one token per tick; F = 1: the positions per step).
 bind stereo_costs stereo_tok_sva #(.F(F)) u_pos_sva (
-  .clk_i, .en_i, .clr_i, .cfg_i(stereo_top.cfg_q), .pos_o, .grp_o
+  .clk_i, .rst_ni(stereo_top.rst_ni), .en_i, .clr_i, .cfg_i(stereo_top.cfg_q), .pos_o, .grp_o
 );
-bind stereo_aggregate stereo_tok_sva #(.F(F)) u_pos_sva (.clk_i, .en_i, .clr_i, .cfg_i, .pos_o, .grp_o);
+bind stereo_aggregate stereo_tok_sva #(.F(F)) u_pos_sva (
+  .clk_i, .rst_ni(stereo_top.rst_ni), .en_i, .clr_i, .cfg_i, .pos_o, .grp_o
+);
 // select's outputs advance per pixel (px: the tick of the pixel's last group).
-bind stereo_select stereo_pos_sva u_pos_sva (.clk_i, .en_i(px), .clr_i(px_clr), .cfg_i, .pos_o);
-bind stereo_subpixel stereo_pos_sva u_pos_sva (.clk_i, .en_i, .clr_i, .cfg_i, .pos_o);
-bind stereo_median stereo_pos_sva u_pos_sva (.clk_i, .en_i, .clr_i, .cfg_i, .pos_o);
+bind stereo_select stereo_pos_sva u_pos_sva (
+  .clk_i, .rst_ni(stereo_top.rst_ni), .en_i(px), .clr_i(px_clr), .cfg_i, .pos_o
+);
+bind stereo_subpixel stereo_pos_sva u_pos_sva (
+  .clk_i, .rst_ni(stereo_top.rst_ni), .en_i, .clr_i, .cfg_i, .pos_o
+);
+bind stereo_median stereo_pos_sva u_pos_sva (
+  .clk_i, .rst_ni(stereo_top.rst_ni), .en_i, .clr_i, .cfg_i, .pos_o
+);
 
 bind stereo_select stereo_select_sva #(.D(D), .F(F)) u_select_sva (
-  .clk_i, .en_i, .px, .sum_i, .pos_i, .grp_i, .ch_v, .ch_d, .dstar_l, .rec
+  .clk_i, .rst_ni(stereo_top.rst_ni), .en_i, .px, .sum_i, .pos_i, .grp_i, .ch_v, .ch_d, .dstar_l,
+  .rec
 );

@@ -4,12 +4,16 @@
 // a pixel 0 .. F-1 in consecutive ticks, the pixels in raster order with lines of W pixels (after
 // the first frame start), a frame start (clr_i) removes every token in flight, and a defined
 // position never has a column outside the line. With F = 1 these are stereo_pos_sva's properties.
+// A reset (stereo_top's) disarms the checker until SETTLE ticks after the next frame start: a reset
+// in the middle of a pixel's ticks restarts the groups at 0 while the stages' group registers (no
+// reset) still hold the cut pixel's.
 module stereo_tok_sva
 #(
   parameter int F  = 1,
   parameter int GW = (F > 1) ? $clog2(F) : 1
 ) (
   input logic                        clk_i,
+  input logic                        rst_ni,   // stereo_top's reset
   input logic                        en_i,
   input logic                        clr_i,
   input logic [stereo_pkg::CFGW-1:0] cfg_i,
@@ -23,21 +27,26 @@ module stereo_tok_sva
 
   // The stages have no reset: their tokens are defined after the first frame start, and (F > 1)
   // their groups once the group pipeline (costs 2, aggregate 3 ticks) has been filled after it:
-  // SETTLE ticks. With F = 1 the checker arms at the first frame start (stereo_pos_sva's rule) and
+  // SETTLE ticks (16: with margin for a longer aggregate). With F = 1 the checker arms at the first frame start (stereo_pos_sva's rule) and
   // the group properties are not checked (the group is the constant 0 and its registers have no
   // reset).
-  localparam int SETTLE = (F == 1) ? 0 : 8;
+  localparam int SETTLE = (F == 1) ? 0 : 16;
   logic          armed_q = 1'b0;
   logic          seen_q = 1'b0;
-  logic [3:0]    settle_q = '0;
+  logic [4:0]    settle_q = '0;
   logic          cleared_q = 1'b0;  // the last tick was a frame start
   logic [PW-1:0] last_q;            // pos_o in the previous tick
   logic [GW-1:0] lgrp_q;            // grp_o in the previous tick
-  always_ff @(posedge clk_i) begin
-    if (en_i) begin
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      armed_q   <= 1'b0;
+      seen_q    <= 1'b0;
+      settle_q  <= '0;
+      cleared_q <= 1'b0;
+    end else if (en_i) begin
       if (clr_i) seen_q <= 1'b1;
-      if ((seen_q || clr_i) && settle_q != 4'(SETTLE)) settle_q <= settle_q + 4'd1;
-      if ((seen_q || clr_i) && settle_q == 4'(SETTLE)) armed_q <= 1'b1;
+      if ((seen_q || clr_i) && settle_q != 5'(SETTLE)) settle_q <= settle_q + 5'd1;
+      if ((seen_q || clr_i) && settle_q == 5'(SETTLE)) armed_q <= 1'b1;
       cleared_q <= clr_i;
       last_q    <= pos_o;
       lgrp_q    <= grp_o;

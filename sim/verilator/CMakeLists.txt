@@ -28,8 +28,9 @@ set(GLASSES_RTL_SOURCES
   ${GLASSES_RTL_DIR}/stereo_top.sv)
 set(GLASSES_RTL_HEADERS ${GLASSES_RTL_DIR}/stereo_local.svh)
 # Concurrent SVA checkers, bound to their stages (rtl/README.md, "Assertions"): the regression
-# builds only (the speed build, yosys and iverilog never see them). d32_5x5 also makes the signals
-# of rtl/sva/stereo_plant.vlt writable for the fault-planting tests (tests/rtl/test_rtl_sva.cpp).
+# builds only (the speed build, yosys and iverilog never see them). d32_5x5 and d32_5x5_f4 (the
+# "plant" kinds) also make the signals of rtl/sva/stereo_plant.vlt writable for the fault-planting
+# tests (tests/rtl/test_rtl_sva.cpp), at F = 1 and folded.
 set(GLASSES_RTL_SVA_SOURCES
   ${GLASSES_RTL_DIR}/sva/stereo_sva.vlt
   ${GLASSES_RTL_DIR}/sva/stereo_top_sva.sv
@@ -39,6 +40,7 @@ set(GLASSES_RTL_SVA_SOURCES
   ${GLASSES_RTL_DIR}/sva/stereo_select_sva.sv
   ${GLASSES_RTL_DIR}/sva/stereo_sva_bind.sv)
 set(GLASSES_RTL_EXTRA_d32_5x5 ${GLASSES_RTL_SVA_SOURCES} ${GLASSES_RTL_DIR}/sva/stereo_plant.vlt)
+set(GLASSES_RTL_EXTRA_d32_5x5_f4 ${GLASSES_RTL_EXTRA_d32_5x5})
 
 # All models live in one library so that the Verilator runtime is compiled once.
 add_library(glasses_rtl_models STATIC)
@@ -62,16 +64,25 @@ function(glasses_verilate name d cw ch f kind)
     INCLUDE_DIRS ${GLASSES_RTL_DIR}
     SOURCES ${GLASSES_RTL_SOURCES} ${extra})
   set(GLASSES_RTL_INCLUDES ${GLASSES_RTL_INCLUDES} ${dir} PARENT_SCOPE)
-  set(GLASSES_RTL_BUILD_HEADERS "${GLASSES_RTL_BUILD_HEADERS}#include \"Vstereo_${name}.h\"\n"
-    PARENT_SCOPE)
+  set(headers "${GLASSES_RTL_BUILD_HEADERS}#include \"Vstereo_${name}.h\"\n")
+  if(kind MATCHES "^plant")
+    # Dut::plant writes the model's root signals.
+    set(headers "${headers}#include \"Vstereo_${name}___024root.h\"\n")
+  endif()
+  set(GLASSES_RTL_BUILD_HEADERS "${headers}" PARENT_SCOPE)
   set(GLASSES_RTL_BUILD_LIST
     "${GLASSES_RTL_BUILD_LIST}GLASSES_RTL_BUILD(${name}, ${d}, ${cw}, ${ch}, ${f}, ${kind})\n"
     PARENT_SCOPE)
 endfunction()
 
-# A regression build (assertions, SVA, FST tracing, C++ at -O0) of D, window and F.
+# A regression build (assertions, SVA, FST tracing, C++ at -O0) of D, window and F; kind "check",
+# or "plant_check" for a build with the writable signals (GLASSES_RTL_EXTRA_<name>).
 macro(glasses_verilate_check name d cw ch f)
-  glasses_verilate(${name} ${d} ${cw} ${ch} ${f} check TRACE_FST OPT_FAST -O0 OPT_SLOW -O0
+  set(check_kind check)
+  if(DEFINED GLASSES_RTL_EXTRA_${name})
+    set(check_kind plant_check)
+  endif()
+  glasses_verilate(${name} ${d} ${cw} ${ch} ${f} ${check_kind} TRACE_FST OPT_FAST -O0 OPT_SLOW -O0
     VERILATOR_ARGS ${GLASSES_RTL_CHECK} ${GLASSES_RTL_SIZE} -GD=${d} -GCWIN=${cw} -GCHIN=${ch}
     -GF=${f})
 endmacro()
@@ -80,20 +91,45 @@ glasses_verilate(d32_5x5 32 5 5 1 plant TRACE_FST OPT_FAST -O0 OPT_SLOW -O0
   VERILATOR_ARGS ${GLASSES_RTL_CHECK} --coverage-line ${GLASSES_RTL_SIZE} -GD=32 -GCWIN=5 -GCHIN=5)
 glasses_verilate_check(d64_9x7 64 9 7 1)
 glasses_verilate_check(d128_9x7 128 9 7 1)
-# Folding (rtl/README.md, "Folding"): the reduced matrix D32 F = 2, 4 and D64 F = 4, with
-# -DGLASSES_RTL_FOLD=ON (not yet part of make test's default build: see rtl/README.md "Folding",
-# "Status").
-option(GLASSES_RTL_FOLD "Verilate the folded reduced matrix (D32 F=2,4, D64 F=4)" OFF)
+# Folding (rtl/README.md, "Folding", "Running it"): make test's reduced matrix has D32 5x5 at F = 2
+# and F = 4 (the cheapest folded builds: about a minute of Verilator and compiler time together;
+# d32_5x5_f4 also plants faults); -DGLASSES_RTL_FOLD=ON adds D64 9x7 at F = 4.
+glasses_verilate_check(d32_5x5_f2 32 5 5 2)
+glasses_verilate_check(d32_5x5_f4 32 5 5 4)
+option(GLASSES_RTL_FOLD "Also Verilate the folded D64 9x7 F = 4 regression build" OFF)
 if(GLASSES_RTL_FOLD)
-  glasses_verilate_check(d32_5x5_f2 32 5 5 2)
-  glasses_verilate_check(d32_5x5_f4 32 5 5 4)
   glasses_verilate_check(d64_9x7_f4 64 9 7 4)
 endif()
+# The speed builds (make bench-rtl): D64 9x7 at F = 1 and at F = 4 (a configuration the glasses run).
 glasses_verilate(d64_9x7_fast 64 9 7 1 fast OPT_FAST -O2 OPT_SLOW -O0
   VERILATOR_ARGS -O3 --x-assign fast --x-initial fast --noassert -Wno-fatal ${GLASSES_RTL_SIZE}
   -GD=64 -GCWIN=9 -GCHIN=7)
+glasses_verilate(d64_9x7_f4_fast 64 9 7 4 fast OPT_FAST -O2 OPT_SLOW -O0
+  VERILATOR_ARGS -O3 --x-assign fast --x-initial fast --noassert -Wno-fatal ${GLASSES_RTL_SIZE}
+  -GD=64 -GCWIN=9 -GCHIN=7 -GF=4)
+# Single points of the full matrix, e.g. -DGLASSES_RTL_SELECT="d64_9x7_f2;d128_9x7_f4": regression
+# builds named d<D>_<w>x<h>[_f<F>] beside the default ones (the RtlFold tests take every folded one).
+set(GLASSES_RTL_SELECT "" CACHE STRING "Extra regression builds d<D>_<w>x<h>[_f<F>] (; separated)")
+foreach(name IN LISTS GLASSES_RTL_SELECT)
+  if(NOT name MATCHES "^d(32|64|128)_(5x5|7x7|9x7)(_f(2|4|8))?$")
+    message(FATAL_ERROR "GLASSES_RTL_SELECT: '${name}' is not d<32|64|128>_<5x5|7x7|9x7>[_f<2|4|8>]")
+  endif()
+  set(sel_d ${CMAKE_MATCH_1})
+  string(REPLACE "x" ";" sel_wh ${CMAKE_MATCH_2})
+  set(sel_f 1)
+  if(CMAKE_MATCH_4)
+    set(sel_f ${CMAKE_MATCH_4})
+  endif()
+  list(GET sel_wh 0 sel_cw)
+  list(GET sel_wh 1 sel_ch)
+  if(GLASSES_RTL_FULL OR name MATCHES "^(d32_5x5|d64_9x7|d128_9x7|d32_5x5_f2|d32_5x5_f4)$" OR
+     (GLASSES_RTL_FOLD AND name STREQUAL "d64_9x7_f4"))
+    continue()  # built anyway
+  endif()
+  glasses_verilate_check(${name} ${sel_d} ${sel_cw} ${sel_ch} ${sel_f})
+endforeach()
 # The full matrix (make test-rtl-full: GLASSES_RTL_FULL=ON in its own build folder): every F of
-# 1, 2, 4, 8 for D32, D64, D128 and every census window, and the F = 4 speed build.
+# 1, 2, 4, 8 for D32, D64, D128 and every census window.
 option(GLASSES_RTL_FULL "Verilate every F x D x window (make test-rtl-full; slow)" OFF)
 if(GLASSES_RTL_FULL)
   foreach(d 32 64 128)
@@ -106,16 +142,13 @@ if(GLASSES_RTL_FULL)
         if(NOT f EQUAL 1)
           set(name ${name}_f${f})
         endif()
-        if(NOT name MATCHES "^(d32_5x5|d64_9x7|d128_9x7)$" AND
-           NOT (GLASSES_RTL_FOLD AND name MATCHES "^(d32_5x5_f2|d32_5x5_f4|d64_9x7_f4)$"))
+        if(NOT name MATCHES "^(d32_5x5|d64_9x7|d128_9x7|d32_5x5_f2|d32_5x5_f4)$" AND
+           NOT (GLASSES_RTL_FOLD AND name STREQUAL "d64_9x7_f4"))
           glasses_verilate_check(${name} ${d} ${cw} ${ch} ${f})
         endif()
       endforeach()
     endforeach()
   endforeach()
-  glasses_verilate(d64_9x7_f4_fast 64 9 7 4 fast OPT_FAST -O2 OPT_SLOW -O0
-    VERILATOR_ARGS -O3 --x-assign fast --x-initial fast --noassert -Wno-fatal ${GLASSES_RTL_SIZE}
-    -GD=64 -GCWIN=9 -GCHIN=7 -GF=4)
 endif()
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/dut_builds.inc
   "// Generated by sim/verilator/CMakeLists.txt: the Verilated builds.\n"

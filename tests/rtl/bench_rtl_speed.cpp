@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// Verilator speed of the stereo_top speed builds (d64_9x7_fast; with GLASSES_RTL_FULL also the
-// folded d64_9x7_f4_fast): simulated clocks and pixels per second of CPU time for one 640x480 D64
+// Verilator speed of the stereo_top speed builds (d64_9x7_fast at F = 1 and the folded
+// d64_9x7_f4_fast at F = 4): simulated clocks and pixels per second of CPU time for one 640x480 D64
 // frame on one core (glasses::rtl::run_frame: reset, the register writes, W*H input steps of F
 // clocks, the LAT flush). Counters "cycles_per_s", "pixels_per_s".
 #include <benchmark/benchmark.h>

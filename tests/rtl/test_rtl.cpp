@@ -370,13 +370,12 @@ std::vector<BuildInfo> folded_builds() {
   return out;
 }
 
-// The folded builds exist with -DGLASSES_RTL_FOLD=ON (D32 F = 2, 4, D64 F = 4) or
-// -DGLASSES_RTL_FULL=ON (make test-rtl-full); without them the RtlFold tests are skipped.
-constexpr const char* kNoFoldedBuild =
-    "no folded build (configure with -DGLASSES_RTL_FOLD=ON, or make test-rtl-full)";
+// Every RTL build has the folded d32_5x5_f2 and d32_5x5_f4; -DGLASSES_RTL_FOLD=ON adds d64_9x7_f4,
+// -DGLASSES_RTL_FULL=ON (make test-rtl-full) every F x D x window.
+constexpr const char* kNoFoldedBuild = "no folded build (sim/verilator/CMakeLists.txt lists two)";
 
 TEST(RtlFold, MatchesModelWithoutStallsAtFClocksPerPixel) {
-  if (folded_builds().empty()) GTEST_SKIP() << kNoFoldedBuild;
+  ASSERT_FALSE(folded_builds().empty()) << kNoFoldedBuild;
   for (const BuildInfo& b : folded_builds()) {
     SCOPED_TRACE(b.name);
     auto dut = make_dut(b.name);
@@ -393,7 +392,7 @@ TEST(RtlFold, MatchesModelWithoutStallsAtFClocksPerPixel) {
 }
 
 TEST(RtlFold, MatchesModelWithBubblesBackpressureAndParameters) {
-  if (folded_builds().empty()) GTEST_SKIP() << kNoFoldedBuild;
+  ASSERT_FALSE(folded_builds().empty()) << kNoFoldedBuild;
   for (const BuildInfo& b : folded_builds()) {
     SCOPED_TRACE(b.name);
     auto dut = make_dut(b.name);
@@ -416,7 +415,7 @@ TEST(RtlFold, MatchesModelWithBubblesBackpressureAndParameters) {
 }
 
 TEST(RtlFold, RecoversFromTruncatedFrameAndReset) {
-  if (folded_builds().empty()) GTEST_SKIP() << kNoFoldedBuild;
+  ASSERT_FALSE(folded_builds().empty()) << kNoFoldedBuild;
   for (const BuildInfo& b : folded_builds()) {
     SCOPED_TRACE(b.name);
     auto dut = make_dut(b.name);

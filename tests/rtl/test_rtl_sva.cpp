@@ -1,11 +1,12 @@
 // SPDX-License-Identifier: Apache-2.0
 // The concurrent SVA properties of rtl/sva/ bite: for each kind of property (stream rule, FIFO
-// overflow, frame structure, left-right chain alignment) one run breaks it on purpose (the source
-// changes a stalled beat, or glasses::rtl::Dut::plant overwrites one register of the design
-// between two clocks) and the failure is seen by the test exactly as the regression sees it
+// overflow, frame structure, left-right chain and record alignment) one run breaks it on purpose
+// (the source changes a stalled beat, or glasses::rtl::Dut::plant overwrites one register of the
+// design between two clocks) and the failure is seen by the test exactly as the regression sees it
 // (Dut::assertion_failed, which the harness turns into a failed session, and the assertion's
-// message); the same run without the fault passes. rtl/README.md, "Assertions", lists the
-// properties and the test that breaks each.
+// message); the same run without the fault passes. The faults are planted in every build with
+// the writable signals (BuildInfo::plant): d32_5x5 (F = 1) and d32_5x5_f4 (folded, F = 4).
+// rtl/README.md, "Assertions", lists the properties and the test that breaks each.
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -24,7 +25,8 @@ namespace glasses::rtl {
 namespace {
 
 // What the run breaks, at the first clock in which the source is stalled (in_valid && !in_ready)
-// because the sink holds back a full output FIFO.
+// because the sink holds back a full output FIFO: F such clocks in a row (with F > 1 in_ready is
+// also low in the F-1 later clocks of every step, whatever the FIFO holds).
 enum class Breakage { kNone, kSourceChangesBeat, kPlant };
 
 struct SvaRun {
@@ -69,6 +71,7 @@ SvaRun run_frame_breaking(const std::string& build, Breakage breakage, Fault fau
   bool stalling = false;           // the sink holds the output back
   std::optional<long> release_at;  // clock at which the sink takes words again
   bool stalled_last = false;       // in the last clock the source was stalled on a full FIFO
+  int held = 0;                    // clocks in a row with the source stalled and the sink not ready
   std::uint8_t corrupt = 0;        // XOR applied to the offered left pixel (source breakage)
   for (long clk = 0; clk < 4L * b.fold * (pixels + latency_steps(b, w)) && run.words < pixels;
        ++clk) {
@@ -98,13 +101,28 @@ SvaRun run_frame_breaking(const std::string& build, Breakage breakage, Fault fau
     // The first word holds the sink back until the FIFO is full and the source stalls; the sink
     // lets go a few clocks after that (after the breakage).
     if (out.out_valid && !release_at && !stalling) stalling = true;
-    stalled_last = in.in_valid && !out.in_ready && out.out_valid && stalling;
+    held = in.in_valid && !out.in_ready && out.out_valid && !in.out_ready ? held + 1 : 0;
+    stalled_last = held >= b.fold;
     if (stalled_last && !release_at) release_at = clk + 4;
   }
   std::fflush(stdout);
   run.log = testing::internal::GetCapturedStdout();
   run.assertion_failed = dut->assertion_failed();
   return run;
+}
+
+// The builds that plant faults; at least one is unfolded and one folded.
+std::vector<BuildInfo> plant_builds() {
+  std::vector<BuildInfo> out;
+  bool unfolded = false, folded = false;
+  for (const BuildInfo& b : builds()) {
+    if (!b.plant) continue;
+    out.push_back(b);
+    unfolded |= b.fold == 1;
+    folded |= b.fold > 1;
+  }
+  EXPECT_TRUE(unfolded && folded) << "a plant build with F = 1 and one with F > 1 are expected";
+  return out;
 }
 
 void expect_fires(const SvaRun& broken, const SvaRun& clean, const std::string& message) {
@@ -117,43 +135,84 @@ void expect_fires(const SvaRun& broken, const SvaRun& clean, const std::string& 
 }
 
 TEST(RtlSva, InputStreamRuleFiresWhenTheSourceChangesAStalledBeat) {
-  const SvaRun broken = run_frame_breaking("d32_5x5", Breakage::kSourceChangesBeat);
-  const SvaRun clean = run_frame_breaking("d32_5x5", Breakage::kNone);
-  expect_fires(broken, clean, "SVA stream rule: input beat changed");
+  for (const BuildInfo& b : plant_builds()) {
+    SCOPED_TRACE(b.name);
+    const SvaRun broken = run_frame_breaking(b.name, Breakage::kSourceChangesBeat);
+    const SvaRun clean = run_frame_breaking(b.name, Breakage::kNone);
+    expect_fires(broken, clean, "SVA stream rule: input beat changed");
+  }
 }
 
 TEST(RtlSva, OutputStreamRuleFiresWhenTheStalledBeatChanges) {
-  const SvaRun broken = run_frame_breaking("d32_5x5", Breakage::kPlant, Fault::kFifoHeadChange);
-  const SvaRun clean = run_frame_breaking("d32_5x5", Breakage::kNone);
-  expect_fires(broken, clean, "SVA stream rule: output beat changed");
-  EXPECT_NE(broken.log.find("SVA FIFO order"), std::string::npos) << broken.log;
+  for (const BuildInfo& b : plant_builds()) {
+    SCOPED_TRACE(b.name);
+    const SvaRun broken = run_frame_breaking(b.name, Breakage::kPlant, Fault::kFifoHeadChange);
+    const SvaRun clean = run_frame_breaking(b.name, Breakage::kNone);
+    expect_fires(broken, clean, "SVA stream rule: output beat changed");
+    EXPECT_NE(broken.log.find("SVA FIFO order"), std::string::npos) << broken.log;
+  }
 }
 
 TEST(RtlSva, FifoOverflowFiresWhenTheFullFifoTakesAWord) {
-  const SvaRun broken = run_frame_breaking("d32_5x5", Breakage::kPlant, Fault::kFifoCountLow);
-  const SvaRun clean = run_frame_breaking("d32_5x5", Breakage::kNone);
-  expect_fires(broken, clean, "SVA FIFO overflow");
+  for (const BuildInfo& b : plant_builds()) {
+    SCOPED_TRACE(b.name);
+    const SvaRun broken = run_frame_breaking(b.name, Breakage::kPlant, Fault::kFifoCountLow);
+    const SvaRun clean = run_frame_breaking(b.name, Breakage::kNone);
+    expect_fires(broken, clean, "SVA FIFO overflow");
+  }
 }
 
 TEST(RtlSva, FrameStructureFiresOnAShortLine) {
-  const SvaRun broken = run_frame_breaking("d32_5x5", Breakage::kPlant, Fault::kSkipColumn);
-  const SvaRun clean = run_frame_breaking("d32_5x5", Breakage::kNone);
-  // The stages' positions jump (census first), and a word is missing from the output line.
-  expect_fires(broken, clean, "SVA frame structure: position");
-  EXPECT_NE(broken.log.find("u_census.u_pos_sva"), std::string::npos) << broken.log;
-  EXPECT_NE(broken.log.find("pushed where"), std::string::npos) << broken.log;
+  for (const BuildInfo& b : plant_builds()) {
+    SCOPED_TRACE(b.name);
+    const SvaRun broken = run_frame_breaking(b.name, Breakage::kPlant, Fault::kSkipColumn);
+    const SvaRun clean = run_frame_breaking(b.name, Breakage::kNone);
+    // The stages' positions jump (census first, then the token streams of the folded stages),
+    // and a word is missing from the output line.
+    expect_fires(broken, clean, "SVA frame structure: position");
+    EXPECT_NE(broken.log.find("u_census.u_pos_sva"), std::string::npos) << broken.log;
+    EXPECT_NE(broken.log.find("u_aggregate.u_pos_sva"), std::string::npos) << broken.log;
+    EXPECT_NE(broken.log.find("pushed where"), std::string::npos) << broken.log;
+  }
 }
 
 TEST(RtlSva, FrameStructureFiresOnAShortFrame) {
-  const SvaRun broken = run_frame_breaking("d32_5x5", Breakage::kPlant, Fault::kSkipRow);
-  const SvaRun clean = run_frame_breaking("d32_5x5", Breakage::kNone);
-  expect_fires(broken, clean, "SVA frame structure: input ended after");
+  for (const BuildInfo& b : plant_builds()) {
+    SCOPED_TRACE(b.name);
+    const SvaRun broken = run_frame_breaking(b.name, Breakage::kPlant, Fault::kSkipRow);
+    const SvaRun clean = run_frame_breaking(b.name, Breakage::kNone);
+    expect_fires(broken, clean, "SVA frame structure: input ended after");
+  }
 }
 
+// F = 1: stage 3 claims a d of 4..7. Folded: lane 3 of the ring slot the last tick wrote (stage
+// g*L + 3 of that tick's group g) changes its d.
 TEST(RtlSva, LeftRightChainAlignmentFiresOnAMisplacedStage) {
-  const SvaRun broken = run_frame_breaking("d32_5x5", Breakage::kPlant, Fault::kChainStage);
-  const SvaRun clean = run_frame_breaking("d32_5x5", Breakage::kNone);
-  expect_fires(broken, clean, "SVA left-right chain misaligned at stage 3");
+  for (const BuildInfo& b : plant_builds()) {
+    SCOPED_TRACE(b.name);
+    const SvaRun broken = run_frame_breaking(b.name, Breakage::kPlant, Fault::kChainStage);
+    const SvaRun clean = run_frame_breaking(b.name, Breakage::kNone);
+    expect_fires(broken, clean, "SVA left-right chain misaligned at stage");
+    const int lanes = b.disparities / b.fold;
+    EXPECT_NE(broken.log.find("slot " + std::to_string(b.fold - 1) + " lane 3"), std::string::npos)
+        << broken.log;
+    if (b.fold == 1) {
+      EXPECT_NE(broken.log.find("misaligned at stage 3 "), std::string::npos) << broken.log;
+    } else {
+      EXPECT_GT(lanes, 3);
+    }
+  }
+}
+
+// The record that reaches the left-right check D pixels later is not the winner and S(d*) of the
+// pixel it is checked for (F = 1: D steps; folded: D pixel ticks, the winner a running minimum).
+TEST(RtlSva, LeftRightRecordAlignmentFiresOnACorruptedRecord) {
+  for (const BuildInfo& b : plant_builds()) {
+    SCOPED_TRACE(b.name);
+    const SvaRun broken = run_frame_breaking(b.name, Breakage::kPlant, Fault::kRecordDelay);
+    const SvaRun clean = run_frame_breaking(b.name, Breakage::kNone);
+    expect_fires(broken, clean, "SVA left-right record misaligned");
+  }
 }
 
 // Every regression build has the checkers bound (the speed build has none): the input rule fires

@@ -12,6 +12,10 @@ module glasses_board #(
   parameter int          CWIN        = 9,
   parameter int          CHIN        = 7,
   parameter int          RROWS       = 42,
+  // stereo_top's folding: D/F disparity lanes, F clocks per pixel. clk_sys is then the pipeline
+  // clock and must be at least F times the pixel rate the sensors deliver (rtl/README.md "Clock and
+  // rate table"); at 33.333 MHz, F = 2 takes 752x480 at 30 frames/s with spread rows.
+  parameter int          F           = 1,
   parameter logic [31:0] BUILD_ID    = 32'h0,
   parameter int          SYS_CLK_KHZ = 33333,   // clk_sys in kHz (microsecond clock, I2C rate)
   parameter int          SENSOR_FIFO_DEPTH = 1024,
@@ -213,7 +217,7 @@ module glasses_board #(
   logic [15:0] out_data;
 
   stereo_top #(
-    .MAX_W(MAX_W), .MAX_H(MAX_H), .D(D), .CWIN(CWIN), .CHIN(CHIN), .RROWS(RROWS), .MIN_GS(4)
+    .MAX_W(MAX_W), .MAX_H(MAX_H), .D(D), .CWIN(CWIN), .CHIN(CHIN), .RROWS(RROWS), .MIN_GS(4), .F(F)
   ) u_stereo (
     .clk_i(clk_sys), .rst_ni(rst_sys_n),
     .reg_we_i(pipe_we), .reg_addr_i(pipe_addr), .reg_wdata_i(pipe_wdata), .reg_rdata_o(pipe_rdata),

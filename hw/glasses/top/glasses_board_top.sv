@@ -11,6 +11,7 @@ module glasses_board_top #(
   parameter int          CWIN     = 9,
   parameter int          CHIN     = 7,
   parameter int          RROWS    = 42,
+  parameter int          F        = 1,     // stereo_top's folding (rtl/README.md "Folding")
   parameter logic [31:0] BUILD_ID = 32'h0,
   parameter bit          IMAGE_SLOT = 1'b0   // 0 golden (factory) image, 1 update image
 ) (
@@ -73,7 +74,7 @@ module glasses_board_top #(
   assign unused_icap = ^{icap_clk, icap_ce_n, icap_write_n, icap_i};
 
   glasses_board #(
-    .MAX_W(MAX_W), .MAX_H(MAX_H), .D(D), .CWIN(CWIN), .CHIN(CHIN), .RROWS(RROWS), .BUILD_ID(BUILD_ID),
+    .MAX_W(MAX_W), .MAX_H(MAX_H), .D(D), .CWIN(CWIN), .CHIN(CHIN), .RROWS(RROWS), .F(F), .BUILD_ID(BUILD_ID),
     .IMAGE_SLOT(IMAGE_SLOT)
   ) u_board (
     .osc_i, .rst_ni,

@@ -4,7 +4,8 @@
 #include <verilated_cov.h>
 #include <verilated_fst_c.h>
 
-#include "Vstereo_d32_5x5___024root.h"
+#include <cstddef>
+
 #include "dut_builds.inc"  // generated: the Verilated builds' headers
 #include "glasses/rtl/dut.hpp"
 #include "glasses/stereo/error.hpp"
@@ -17,7 +18,8 @@ constexpr int kMaxH = 512;
 constexpr int kRectRows = 48;     // -GRROWS (sim/verilator/CMakeLists.txt)
 constexpr int kMinGridShift = 3;  // -GMIN_GS
 
-// kPlant: the build makes the signals of rtl/sva/stereo_plant.vlt writable (d32_5x5 only).
+// kPlant: the build makes the signals of rtl/sva/stereo_plant.vlt writable (the kinds "plant" and
+// "plant_check" of sim/verilator/CMakeLists.txt; dut_builds.inc includes their root headers).
 template <class V, bool kTrace, bool kCoverage, bool kPlant = false>
 class DutImpl final : public Dut {
  public:
@@ -98,11 +100,22 @@ class DutImpl final : public Dut {
           r.stereo_top__DOT__ys_q = (r.stereo_top__DOT__ys_q + 1) & 0x1fff;
           break;
         case Fault::kChainStage: {
-          // ch_d holds D = 32 fields of 5 bits; stage 3 is bits 15..19.
+          // ch_d holds D fields of IW = log2(D) bits, the ring's F slots of L = D/F stages; the
+          // slot the last tick wrote is the last one (F = 1: the whole chain). Lane 3's d gets
+          // bit 2 flipped (F = 1: stage 3, d <= 3, then claims 4..7).
+          const int d = info_.disparities, lanes = d / info_.fold;
+          int iw = 0;
+          while ((1 << iw) < d) ++iw;
+          const int bit = ((info_.fold - 1) * lanes + 3) * iw + 2;
           auto& chain = r.stereo_top__DOT__u_select__DOT__ch_d;
-          chain[0] = (chain[0] & ~(0x1fU << 15)) | (7U << 15);
+          chain[static_cast<std::size_t>(bit / 32)] ^= 1U << (bit % 32);
           break;
         }
+        case Fault::kRecordDelay:
+          // Stage 0 of u_rec: {d*, S(d*-1), S(d*), S(d*+1), unique}, S 11 bits: bits 0..31 hold
+          // unique, S(d*+1), S(d*) and part of S(d*-1).
+          r.stereo_top__DOT__u_select__DOT__u_rec__DOT__sr_q[0] ^= 0xffffffffU;
+          break;
       }
       return true;  // the next clock's low phase evaluates the design with the planted value
     } else {
@@ -194,9 +207,10 @@ class DutImpl final : public Dut {
 }  // namespace
 
 // The kinds of build (sim/verilator/CMakeLists.txt): "plant" (assertions, SVA, trace, coverage,
-// the writable signals of the fault-planting tests), "check" (assertions, SVA, trace), "fast".
+// the writable signals of the fault-planting tests), "plant_check" (the same without coverage),
+// "check" (assertions, SVA, trace), "fast".
 namespace {
-enum class Kind { plant, check, fast };
+enum class Kind { plant, plant_check, check, fast };
 
 template <Kind kKind>
 BuildInfo build_info(const char* name, int d, int cw, int ch, int fold) {
@@ -211,12 +225,16 @@ BuildInfo build_info(const char* name, int d, int cw, int ch, int fold) {
                    kKind != Kind::fast,
                    kRectRows,
                    kMinGridShift,
-                   fold};
+                   fold,
+                   kKind == Kind::plant || kKind == Kind::plant_check};
 }
 
 template <class V, Kind kKind>
 std::unique_ptr<Dut> make_impl(const BuildInfo& b) {
   if constexpr (kKind == Kind::plant) return std::make_unique<DutImpl<V, true, true, true>>(b);
+  if constexpr (kKind == Kind::plant_check) {
+    return std::make_unique<DutImpl<V, true, false, true>>(b);
+  }
   if constexpr (kKind == Kind::check) return std::make_unique<DutImpl<V, true, false>>(b);
   if constexpr (kKind == Kind::fast) return std::make_unique<DutImpl<V, false, false>>(b);
 }

@@ -24,7 +24,8 @@ struct BuildInfo {
   bool trace = false;      ///< FST tracing compiled in
   int rect_rows = 0;       ///< RROWS: raw rows per camera in the rectify ring
   int min_grid_shift = 0;  ///< MIN_GS: smallest rectify grid shift the node memories hold
-  int fold = 1;  ///< F: D/F disparity lanes, F clocks per pixel (rtl/README.md, "Folding")
+  int fold = 1;        ///< F: D/F disparity lanes, F clocks per pixel (rtl/README.md, "Folding")
+  bool plant = false;  ///< Dut::plant works (the writable signals of rtl/sva/stereo_plant.vlt)
 };
 
 /// Input pins driven for the next clock.
@@ -58,7 +59,10 @@ enum class Fault {
   kFifoHeadChange,  ///< bit 0 of the word at the output FIFO's head flips: a stalled beat changes
   kSkipColumn,      ///< step sequencer's column + 1: a line one pixel short
   kSkipRow,         ///< step sequencer's row + 1: a frame one line short
-  kChainStage,      ///< left-right chain stage 3 claims d = 7 (> 3): the diagonal misaligned
+  kChainStage,      ///< left-right chain: lane 3 of the slot the last tick wrote (F = 1: stage 3)
+                    ///< gets bit 2 of its d flipped: the diagonal misaligned
+  kRecordDelay,     ///< the record entering the left-right check's delay (select u_rec, stage 0)
+                    ///< has its low 32 bits inverted (S(d*) among them): the record misaligned
 };
 
 class Dut {
@@ -77,7 +81,7 @@ class Dut {
   /// True once an assertion of the design has failed (regression builds).
   [[nodiscard]] virtual bool assertion_failed() const = 0;
   /// Plants the fault now (before the next clock); false on a build without the writable
-  /// signals (only d32_5x5 has them).
+  /// signals (BuildInfo::plant: d32_5x5 and d32_5x5_f4).
   virtual bool plant(Fault fault) = 0;
   /// FST waveform from now on (builds with trace only; false otherwise).
   virtual bool open_trace(const std::string& path) = 0;
