@@ -5,7 +5,8 @@
 // its stages alone (GroundDetector::process = roll + ground + obstacle map; RollEstimator;
 // ObstacleMapper::build; Feedback::update). The frames: simulator walks rendered at 320x240 and at
 // 752x480 (the shipped native calibration, f = 493.55 px), their disparity computed once by the
-// fast engine, then fed frame after frame (every second frame of the walk, the built-in defaults).
+// fast engine, then fed frame after frame (every second frame of the walk, the built-in defaults;
+// host_far: the whole host with the ground stage's far region on, docs/ground.md "Far region").
 //   courtyard:   boxes, a pole and a pedestrian on tiles (obstacles in most frames);
 //   head_motion: the same kind of walk with fast head roll (rotated frames: the costliest path).
 // One iteration is one frame (Time and CPU per frame). Counters: allocs_per_frame = malloc & co.
@@ -158,12 +159,22 @@ void frames_loop(benchmark::State& state, std::size_t n, Step&& step) {
       frames > 0 ? static_cast<double>(allocations) / static_cast<double>(frames) : 0;
 }
 
-/// The whole host: Aid::process_disparity (roll, ground, obstacle map, feedback).
-void host(benchmark::State& state, const char* name, const char* size) {
+/// The built-in defaults with the ground stage's far region on (docs/ground.md, "Far region"):
+/// the map from the top row (ground.map_top_fraction 0) and the three regions full height.
+RunConfig far_region_config() {
+  RunConfig c;
+  c.ground.map_top_fraction = 0.0;
+  for (glasses::feedback::Region& r : c.feedback.regions) r.y0 = 0.0;
+  return c;
+}
+
+/// The whole host: Aid::process_disparity (roll, ground, obstacle map, feedback) with `config`.
+void host_with(benchmark::State& state, const RunConfig& config, const char* name,
+               const char* size) {
   const Walk& w = walk(name, size);
   AidOptions options;
   options.stereo = false;
-  Aid aid(RunConfig{}, w.calibration, options);
+  Aid aid(config, w.calibration, options);
   aid.process_disparity(w.words[0], 0);  // the first frame allocates the outputs
   long rotated = 0, steps = 0;
   double t_ms = 0;
@@ -174,6 +185,16 @@ void host(benchmark::State& state, const char* name, const char* size) {
     ++steps;
   });
   state.counters["rotated"] = static_cast<double>(rotated) / static_cast<double>(steps);
+}
+
+/// The whole host with the built-in defaults (far region off).
+void host(benchmark::State& state, const char* name, const char* size) {
+  host_with(state, RunConfig{}, name, size);
+}
+
+/// The whole host with the far region on (far_region_config).
+void host_far(benchmark::State& state, const char* name, const char* size) {
+  host_with(state, far_region_config(), name, size);
 }
 
 /// GroundDetector::process alone (roll, v-disparity, ground line, obstacle map).
@@ -250,6 +271,7 @@ void feedback(benchmark::State& state, const char* name, const char* size) {
       ->Unit(benchmark::kMicrosecond)
 
 GLASSES_HOST_BENCH(host);
+GLASSES_HOST_BENCH(host_far);
 GLASSES_HOST_BENCH(ground);
 GLASSES_HOST_BENCH(roll);
 GLASSES_HOST_BENCH(obstacle_map);

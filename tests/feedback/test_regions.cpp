@@ -84,6 +84,69 @@ TEST(Regions, ThresholdIsStrictFractionOfAnalysedPixels) {
   EXPECT_NEAR(counts[kCentre].fraction(), 50.0 / 450.0, 1e-12);
 }
 
+/// A 90x60 map analysed over its full height (the ground stage's far region on): ground at 3 m.
+ObstacleMap full_height_map() {
+  ObstacleMap m = ground_map();
+  m.labels.setTo(static_cast<int>(Label::kGround));
+  m.region_top = 0;
+  return m;
+}
+
+FeedbackConfig full_height_regions() {
+  FeedbackConfig c = no_persistence();
+  c.regions = {
+      {{0.0, 0.0, 1.0 / 3.0, 1.0}, {1.0 / 3.0, 0.0, 2.0 / 3.0, 1.0}, {2.0 / 3.0, 0.0, 1.0, 1.0}}};
+  return c;
+}
+
+TEST(Regions, AlarmFractionIsOfTheRowsBelowTheReferenceTopWhateverTheRegionsHeight) {
+  // A low box near the wearer: 60 hazard pixels, 60 / 900 of the centre region's lower half.
+  const cv::Rect low_box{40, 50, 10, 6};
+  // Lower-half regions (the default): as before, hazard / analysed pixels.
+  FeedbackConfig lower = no_persistence();
+  ObstacleMap m = full_height_map();
+  paint(m, low_box, Label::kObstacle, 2.0f);
+  std::array<RegionCounts, 3> counts;
+  count_regions(lower, m, counts);
+  EXPECT_EQ(counts[kCentre].analysed, 900);
+  EXPECT_EQ(counts[kCentre].reference, 900);
+  EXPECT_NEAR(counts[kCentre].fraction(), 60.0 / 900.0, 1e-12);
+  EXPECT_TRUE(Feedback(lower).update(m, 0).motors[kCentre]);
+  // Full-height regions (far region on): twice the analysed pixels, the same reference, so the
+  // same box still alarms (60 / 1800 = 3.3 % of the whole region would not).
+  const FeedbackConfig full = full_height_regions();
+  count_regions(full, m, counts);
+  EXPECT_EQ(counts[kCentre].analysed, 1800);
+  EXPECT_EQ(counts[kCentre].reference, 900);
+  EXPECT_EQ(counts[kCentre].hazard, 60);
+  EXPECT_NEAR(counts[kCentre].fraction(), 60.0 / 900.0, 1e-12);
+  Decision d = Feedback(full).update(m, 0);
+  EXPECT_TRUE(d.motors[kCentre]);
+  EXPECT_NEAR(d.fraction[kCentre], 60.0 / 900.0, 1e-12);
+  // Hazard pixels in the far rows count like near ones: 50 far pixels alarm, 40 do not.
+  ObstacleMap far = full_height_map();
+  paint(far, {40, 5, 10, 4}, Label::kObstacle, 6.0f);
+  EXPECT_FALSE(Feedback(full).update(far, 0).motors[kCentre]);
+  paint(far, {40, 9, 10, 1}, Label::kObstacle, 6.0f);
+  EXPECT_TRUE(Feedback(full).update(far, 0).motors[kCentre]);
+  // The reference is of analysed pixels: outside rows below the reference top shrink it.
+  ObstacleMap tilted = full_height_map();
+  tilted.labels.rowRange(30, 45).setTo(static_cast<int>(Label::kOutside));
+  count_regions(full, tilted, counts);
+  EXPECT_EQ(counts[kCentre].reference, 450);
+  // A region entirely above the reference top is its own reference.
+  FeedbackConfig upper = no_persistence();
+  upper.regions[kCentre] = {1.0 / 3.0, 0.0, 2.0 / 3.0, 0.5};
+  count_regions(upper, m, counts);
+  EXPECT_EQ(counts[kCentre].reference, 900);
+  // The reference top is a key; alarm_reference_top 0 makes the whole region the reference.
+  FeedbackConfig whole = full;
+  EXPECT_EQ(whole.set("alarm_reference_top", "0"), "");
+  EXPECT_FALSE(Feedback(whole).update(m, 0).motors[kCentre]);
+  EXPECT_EQ(whole.set("alarm_reference_top", "1"), "");
+  EXPECT_NE(whole.validate().find("alarm_reference_top must be in [0, 1)"), std::string::npos);
+}
+
 TEST(Regions, DropOffCountsUnlessDisabled) {
   FeedbackConfig c = no_persistence();
   ObstacleMap m = ground_map();

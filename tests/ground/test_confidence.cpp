@@ -24,24 +24,28 @@ constexpr auto kDrop = static_cast<std::uint8_t>(Label::kDropOff);
 constexpr auto kUnk = static_cast<std::uint8_t>(Label::kUnknown);
 constexpr auto kGnd = static_cast<std::uint8_t>(Label::kGround);
 
-/// The definition, pixel by pixel: share of the in-frame samples that are valid and within the
-/// tolerance, times 255, rounded; 0 for invalid or outside pixels.
+/// The definition, pixel by pixel: share of the valid samples (at least kMinSupportSamples) that
+/// lie within the tolerance (widened by the row slope per row of offset), times 255, rounded; 0 for
+/// invalid or outside pixels.
 std::uint8_t reference(const cv::Mat& d, int u, int v, const SupportWindow& w) {
   const std::uint16_t x = d.at<std::uint16_t>(v, u);
   if (x == 0 || x == kOutsideWord) return 0;
   const int n = w.radius_px / w.step_px;
-  int support = 0, inframe = 0;
+  int support = 0, valid = 0;
   for (int j = -n; j <= n; ++j) {
+    const int tol = w.tolerance_words +
+                    static_cast<int>(std::lround(std::abs(j * w.step_px) * w.row_slope_words));
     for (int i = -n; i <= n; ++i) {
       const int uu = u + i * w.step_px, vv = v + j * w.step_px;
       if (uu < 0 || vv < 0 || uu >= d.cols || vv >= d.rows) continue;
       const std::uint16_t y = d.at<std::uint16_t>(vv, uu);
-      if (y == kOutsideWord) continue;
-      ++inframe;
-      if (y != 0 && std::abs(int(x) - int(y)) <= w.tolerance_words) ++support;
+      if (y == kOutsideWord || y == 0) continue;
+      ++valid;
+      if (std::abs(int(x) - int(y)) <= tol) ++support;
     }
   }
-  return static_cast<std::uint8_t>(255.0f * float(support) / float(inframe) + 0.5f);
+  return static_cast<std::uint8_t>(
+      255.0f * float(support) / float(std::max(valid, kMinSupportSamples)) + 0.5f);
 }
 
 TEST(DisparityConfidence, MatchesTheDefinitionPixelByPixel) {
@@ -53,8 +57,9 @@ TEST(DisparityConfidence, MatchesTheDefinitionPixelByPixel) {
   }
   DisparityConfidence conf;
   cv::Mat c;
-  for (const SupportWindow w : {SupportWindow{1, 1, 0}, SupportWindow{4, 2, 2},
-                                SupportWindow{3, 1, 1}, SupportWindow{6, 3, 8}}) {
+  for (const SupportWindow w :
+       {SupportWindow{1, 1, 0, 0.0}, SupportWindow{4, 2, 2, 0.0}, SupportWindow{3, 1, 1, 0.3},
+        SupportWindow{6, 3, 8, 0.0}, SupportWindow{4, 2, 8, 2.6}}) {
     const int row_begin = 5;
     conf.compute(d, row_begin, w, c);
     ASSERT_EQ(c.type(), CV_8UC1);
@@ -66,7 +71,8 @@ TEST(DisparityConfidence, MatchesTheDefinitionPixelByPixel) {
         mismatches += c.at<std::uint8_t>(v, u) != want;
       }
     }
-    EXPECT_EQ(mismatches, 0) << w.radius_px << "/" << w.step_px << "/" << w.tolerance_words;
+    EXPECT_EQ(mismatches, 0) << w.radius_px << "/" << w.step_px << "/" << w.tolerance_words << "/"
+                             << w.row_slope_words;
   }
 }
 
@@ -78,7 +84,8 @@ TEST(DisparityConfidence, SurfaceIsTrustedScatterIsNot) {
   for (int v = 0; v < d.rows; ++v) {
     for (int u = 0; u < d.cols; ++u) {
       std::uint16_t w = static_cast<std::uint16_t>(60 + v / 4);
-      if (u >= 40) w = rng.uniform(0, 2) == 0 ? 0 : static_cast<std::uint16_t>(rng.uniform(40, 90));
+      if (u >= 40)
+        w = rng.uniform(0, 2) == 0 ? 0 : static_cast<std::uint16_t>(rng.uniform(20, 120));
       if (u < 10 && v < 10) w = kOutsideWord;
       d.at<std::uint16_t>(v, u) = w;
     }
@@ -91,7 +98,8 @@ TEST(DisparityConfidence, SurfaceIsTrustedScatterIsNot) {
   EXPECT_EQ(c.at<std::uint8_t>(10, 5), 255);
   EXPECT_EQ(c.at<std::uint8_t>(5, 10), 255);
   EXPECT_EQ(c.at<std::uint8_t>(5, 5), 0);  // outside
-  // Scatter: every valid pixel well below half support.
+  // Scatter (+-6 px, wrong matches among holes): at least 90 % of the valid pixels below the
+  // default min_support (0.5, 128).
   int scattered = 0, low = 0;
   for (int v = 0; v < d.rows; ++v) {
     for (int u = 46; u < d.cols; ++u) {
@@ -101,7 +109,82 @@ TEST(DisparityConfidence, SurfaceIsTrustedScatterIsNot) {
     }
   }
   EXPECT_GT(scattered, 500);
-  EXPECT_EQ(low, scattered);
+  EXPECT_GT(low, scattered * 90 / 100);
+}
+
+/// Share of the valid pixels of rows [8, rows - 8) and columns [8, cols - 8) whose confidence is
+/// at least the default min_support (0.5).
+double trusted_share(const cv::Mat& d, const cv::Mat& c) {
+  int valid = 0, trusted = 0;
+  for (int v = 8; v < d.rows - 8; ++v) {
+    for (int u = 8; u < d.cols - 8; ++u) {
+      if (d.at<std::uint16_t>(v, u) == 0) continue;
+      ++valid;
+      trusted += c.at<std::uint8_t>(v, u) >= 128;
+    }
+  }
+  return valid > 0 ? double(trusted) / valid : 0.0;
+}
+
+TEST(DisparityConfidence, SurfaceWithTheEnginesSubPixelNoiseIsTrusted) {
+  // A surface with the error of right matches on the walks (within +-0.6 px, docs/ground.md
+  // "Confidence") and 3 % holes: trusted. The former 0.25 px tolerance over the in-frame samples
+  // (SupportWindow{4, 2, 2}, min_support 0.5) left most of it untrusted.
+  cv::Mat d(60, 80, CV_16UC1);
+  cv::RNG rng(5);
+  for (int v = 0; v < d.rows; ++v) {
+    for (int u = 0; u < d.cols; ++u) {
+      const int w = 80 + v / 4 + rng.uniform(-5, 6);
+      d.at<std::uint16_t>(v, u) = rng.uniform(0.0, 1.0) < 0.03 ? 0 : static_cast<std::uint16_t>(w);
+    }
+  }
+  DisparityConfidence conf;
+  cv::Mat c;
+  conf.compute(d, 0, SupportWindow{}, c);
+  EXPECT_GT(trusted_share(d, c), 0.97);
+  conf.compute(d, 0, SupportWindow{4, 2, 2, 0.0}, c);
+  EXPECT_LT(trusted_share(d, c), 0.5);  // what the tolerance of 0.25 px did
+}
+
+TEST(DisparityConfidence, SparseSteepSurfaceIsTrustedWithTheRowSlope) {
+  // LiDAR-like ground truth of a road seen by a long lens (KITTI: 0.33 px per row): every second
+  // row valid, in those rows every second pixel, staggered, so that a window's valid samples lie
+  // on its own row and 4 rows above and below (1.3 px away). Holes do not lower the support, and
+  // the row slope keeps the samples 4 rows away agreeing.
+  cv::Mat d(60, 80, CV_16UC1, cv::Scalar(0));
+  for (int v = 0; v < d.rows; v += 2) {
+    for (int u = (v / 2) % 2; u < d.cols; u += 2) {
+      d.at<std::uint16_t>(v, u) = static_cast<std::uint16_t>(std::lround(8 * (20 + 0.33 * v)));
+    }
+  }
+  DisparityConfidence conf;
+  cv::Mat c;
+  SupportWindow win;
+  win.row_slope_words = 8 * 0.33;
+  conf.compute(d, 0, win, c);
+  EXPECT_GT(trusted_share(d, c), 0.99);
+  win.row_slope_words = 0;  // without the slope the rows 4 apart disagree
+  conf.compute(d, 0, win, c);
+  EXPECT_LT(trusted_share(d, c), 0.1);
+}
+
+TEST(DisparityConfidence, IsolatedPixelAmongHolesIsNotTrusted) {
+  // A stray match on a plain floor: p and one disagreeing neighbour among holes. Without the floor
+  // of kMinSupportSamples in the denominator its support would be 1 of 2, the threshold.
+  cv::Mat d(40, 40, CV_16UC1, cv::Scalar(0));
+  d.at<std::uint16_t>(20, 20) = 100;
+  d.at<std::uint16_t>(20, 22) = 140;
+  DisparityConfidence conf;
+  cv::Mat c;
+  conf.compute(d, 0, SupportWindow{}, c);
+  EXPECT_EQ(c.at<std::uint8_t>(20, 20),
+            static_cast<std::uint8_t>(255.0f / kMinSupportSamples + 0.5f));
+  EXPECT_LT(c.at<std::uint8_t>(20, 20), 128);
+  d.at<std::uint16_t>(20, 22) = 100;
+  d.at<std::uint16_t>(22, 20) = 100;
+  d.at<std::uint16_t>(22, 22) = 100;  // four agreeing valid samples: a small surface
+  conf.compute(d, 0, SupportWindow{}, c);
+  EXPECT_EQ(c.at<std::uint8_t>(20, 20), 255);
 }
 
 TEST(DisparityConfidence, RejectsBadInput) {

@@ -208,6 +208,48 @@ TEST(FarRegion, FlatGroundAtThreeMetresIsGround) {
   EXPECT_EQ(count_hazards(map.labels, far), 0);
 }
 
+TEST(FarRegion, FarLimitFollowsThePitchOfTheFittedPlane) {
+  // The fixed map top is the nominal 3.5 m row; a head pitched 8 deg up sees 5.4 m there, where
+  // the stereo's error is about twice the far margin (docs/ground.md, "Far region"). The rows whose
+  // ground lies beyond the far limit for the fitted plane are kOutside in that frame.
+  const CameraGeometry g = synthetic::glasses_geometry();
+  GroundDetector det(g, far_on());
+  ObstacleMap map;
+  Scene scene;
+  cv::Mat disp;
+  synthetic::render(g, scene, disp);
+  ASSERT_TRUE(det.process(disp, map).found);
+  EXPECT_EQ(det.result().map_top_frame, det.map_top());
+  EXPECT_EQ(map.region_top, det.map_top());
+
+  CameraGeometry up = g;
+  up.tilt_rad -= 8 * kDeg;
+  synthetic::render(up, scene, disp);
+  ASSERT_TRUE(det.process(disp, map).found);
+  const int top = det.result().map_top_frame;
+  EXPECT_EQ(map.region_top, det.map_top());  // the map's extent is fixed
+  EXPECT_GT(top, det.map_top() + 10);
+  EXPECT_LE(ground_distance(up, top), 3.5 + 0.05);
+  EXPECT_GT(ground_distance(up, top - 1), 3.5 - 0.05);
+  const cv::Rect beyond(0, det.map_top(), g.width, top - det.map_top());
+  EXPECT_EQ(count_label(map.labels, beyond, Label::kOutside), beyond.area());
+  const cv::Rect within(0, top, g.width, 10);
+  EXPECT_GT(count_label(map.labels, within, Label::kGround), 0.9 * within.area());
+
+  // Pitched down: the rows never go above the fixed map top.
+  CameraGeometry down = g;
+  down.tilt_rad += 8 * kDeg;
+  synthetic::render(down, scene, disp);
+  ASSERT_TRUE(det.process(disp, map).found);
+  EXPECT_EQ(det.result().map_top_frame, det.map_top());
+
+  // Off (the map is the search region): no change.
+  GroundDetector off(g);
+  synthetic::render(up, scene, disp);
+  ASSERT_TRUE(off.process(disp, map).found);
+  EXPECT_EQ(off.result().map_top_frame, off.region_top());
+}
+
 TEST(FarRegion, ExtrapolationMarginAbsorbsASlopeBias) {
   // The stereo's ground slope can be biased by a few per cent (docs/ground.md, "Real scenes":
   // 6 % on ETH3D). Bias the far rows' disparity as a fit on the lower half would extrapolate it:

@@ -15,7 +15,9 @@
 namespace glasses::ground {
 namespace {
 
-using Param = std::tuple<const char*, testing::Source>;
+/// The scene, the disparity's source, and whether the confidence is on (docs/ground.md,
+/// "Confidence": support_radius_px 4 with invalid_ground_fraction 0.5, the measured setting).
+using Param = std::tuple<const char*, testing::Source, bool>;
 
 class RealScenes : public ::testing::TestWithParam<Param> {};
 
@@ -33,10 +35,16 @@ TEST_P(RealScenes, GroundLineWithinHalfPixelOfReference) {
   }
   GroundConfig cfg;
   cfg.max_disparity_px = scene->max_disparity_px;
+  const bool confidence = std::get<2>(GetParam());
+  if (confidence) {
+    cfg.obstacle.support_radius_px = 4;
+    cfg.obstacle.invalid_ground_fraction = 0.5;
+  }
   GroundDetector det(g, cfg);
   ObstacleMap map;
   const GroundResult& r = det.process(scene->input, map);
-  const std::string tag = std::string(name) + " (" + testing::to_string(source) + ")";
+  const std::string tag = std::string(name) + " (" + testing::to_string(source) +
+                          (confidence ? ", confidence" : "") + ")";
   std::printf("%s: roll %.2f deg (found %d, rotated %d)\n", tag.c_str(), r.roll_deg, r.roll_found,
               r.rotated);
   ASSERT_TRUE(r.found) << "a " << r.a << " b " << r.b << " inlier rows " << r.inlier_rows
@@ -90,11 +98,13 @@ TEST_P(RealScenes, GroundLineWithinHalfPixelOfReference) {
 INSTANTIATE_TEST_SUITE_P(Data, RealScenes,
                          ::testing::Combine(::testing::Values("kitti", "eth3d"),
                                             ::testing::Values(testing::Source::kGroundTruth,
-                                                              testing::Source::kModel)),
+                                                              testing::Source::kModel),
+                                            ::testing::Bool()),
                          [](const ::testing::TestParamInfo<Param>& p) {
                            return std::string(std::get<0>(p.param)) +
                                   (std::get<1>(p.param) == testing::Source::kModel ? "_model"
-                                                                                   : "_gt");
+                                                                                   : "_gt") +
+                                  (std::get<2>(p.param) ? "_confidence" : "");
                          });
 
 }  // namespace

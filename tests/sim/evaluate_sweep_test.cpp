@@ -36,8 +36,8 @@ std::string scenario(const char* name) {
 }
 
 TEST_F(SimSweep, QuickSweepComputesWhatAWearerFeels) {
-  // With the disparity confidence on (off by default, docs/ground.md "Confidence"): it is what turns
-  // a plain floor into "unknown" and so into the cannot-see cue checked below.
+  // With the disparity confidence on (the default, pinned here; docs/ground.md "Confidence"): it is
+  // what turns a plain floor into "unknown" and so into the cannot-see cue checked below.
   {
     std::ofstream config(path("confidence.yaml"));
     config << "ground:\n  obstacle: {support_radius_px: 4, invalid_ground_fraction: 0.5}\n";
@@ -80,11 +80,13 @@ TEST_F(SimSweep, QuickSweepComputesWhatAWearerFeels) {
     EXPECT_GE(blind, 0.0);
     EXPECT_LE(blind, 1.0);
     EXPECT_LE(c["cannot_see"]["all_three_without_cause_frames"].get<long>(),
-              c["cannot_see"]["frames"].get<long>());
+              c["frames"].get<long>());
     if (w["texture"] == "plain" && w["base"] == "sweep_free") {
       plain_seen = true;
-      // A plain floor at contrast 0.3 under noise 5: the stereo finds no ground line.
+      // A plain floor at contrast 0.3 under noise 5: the stereo finds no ground line, the aid
+      // gives the cannot-see cue and never all three motors (issue 13's target).
       EXPECT_GT(blind, 0.5) << r.output;
+      EXPECT_EQ(c["cannot_see"]["all_three_without_cause_frames"].get<long>(), 0) << r.output;
     }
     for (const nlohmann::json& obj : c["warnings"]) {
       if (obj["object"] != "box_030") continue;

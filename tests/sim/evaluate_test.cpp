@@ -147,4 +147,36 @@ TEST_F(SimEvaluate, BadInputExitsTwoWithOneLine) {
   EXPECT_FALSE(fs::exists(path("x.jsonl")));
 }
 
+// A scenario without truth regions is scored on the aid's own regions (feedback.region of
+// --config): with the motors' regions over the whole image height, the box 4 m ahead is in a
+// region's truth from its first in-range frame, not only once it reaches the lower image half. A
+// scenario that names its truth regions keeps them.
+TEST_F(SimEvaluate, TruthRegionsFollowTheAidsRegionsUnlessTheScenarioSetsThem) {
+  const std::string box =
+      "  - {kind: box, name: crate, position: [0, 4.0], size: [0.6, 0.4, 0.4]}\n";
+  const std::string plain = write("plain.yaml", walk("plain", 2, box));
+  const std::string fixed =
+      write("fixed.yaml", walk("fixed", 2, box) +
+                              "truth: {regions: [[0, 0.5, 0.333, 1], [0.333, 0.5, 0.667, 1], "
+                              "[0.667, 0.5, 1, 1]]}\n");
+  const std::string full = write("full.yaml",
+                                 "feedback:\n  region: {left: [0, 0, 0.333, 1], centre: [0.333, 0, "
+                                 "0.667, 1], right: [0.667, 0, "
+                                 "1, 1]}\n");
+  auto centre_truth = [&](const std::string& scenario, const std::string& config,
+                          const std::string& out) {
+    const auto r = glasses::test::run_glasses(
+        fmt::format("sim evaluate --scenario {} {} --json {}", scenario,
+                    config.empty() ? "" : "--config " + config, path(out)));
+    EXPECT_EQ(r.status, 0) << r.output;
+    const nlohmann::json c = read_json(out)["all"]["regions"]["centre"];
+    return c["tp"].get<long>() + c["fn"].get<long>();
+  };
+  const long lower_half = centre_truth(plain, "", "a.json");
+  const long whole_height = centre_truth(plain, full, "b.json");
+  const long named = centre_truth(fixed, full, "c.json");
+  EXPECT_GT(whole_height, lower_half);
+  EXPECT_EQ(named, lower_half);
+}
+
 }  // namespace

@@ -48,6 +48,9 @@ std::string FeedbackConfig::validate() const {
   if (!(alarm_fraction >= 0.0 && alarm_fraction < 1.0)) {
     return fmt::format("alarm_fraction must be in [0, 1), not {}", alarm_fraction);
   }
+  if (!(alarm_reference_top >= 0.0 && alarm_reference_top < 1.0)) {
+    return fmt::format("alarm_reference_top must be in [0, 1), not {}", alarm_reference_top);
+  }
   if (on_frames < 1 || on_frames > 100) {
     return fmt::format("on_frames must be in 1..100, not {}", on_frames);
   }
@@ -122,11 +125,12 @@ std::string FeedbackConfig::validate() const {
   return {};
 }
 
-const std::array<std::string_view, 34>& FeedbackConfig::keys() {
-  static const std::array<std::string_view, 34> k = {"region.left",
+const std::array<std::string_view, 35>& FeedbackConfig::keys() {
+  static const std::array<std::string_view, 35> k = {"region.left",
                                                      "region.centre",
                                                      "region.right",
                                                      "alarm_fraction",
+                                                     "alarm_reference_top",
                                                      "dropoff_is_obstacle",
                                                      "on_frames",
                                                      "off_frames",
@@ -185,6 +189,9 @@ std::string FeedbackConfig::set(std::string_view key, std::string_view value) {
   if (key == "alarm_fraction") {
     if (!parse_double(value, d)) return bad("a number");
     alarm_fraction = d;
+  } else if (key == "alarm_reference_top") {
+    if (!parse_double(value, d)) return bad("a number");
+    alarm_reference_top = d;
   } else if (key == "dropoff_is_obstacle") {
     if (value == "true" || value == "1") {
       dropoff_is_obstacle = true;

@@ -26,13 +26,18 @@ void count_regions(const FeedbackConfig& config, const ground::ObstacleMap& map,
   const auto outside = static_cast<std::uint8_t>(ground::Label::kOutside);
   const auto unknown = static_cast<std::uint8_t>(ground::Label::kUnknown);
   const bool count_dropoff = config.dropoff_is_obstacle;
+  const int reference_row = scale(config.alarm_reference_top, labels.rows);
   for (std::size_t i = 0; i < 3; ++i) {
     const Region& r = config.regions[i];
     const int x0 = scale(r.x0, labels.cols), x1 = scale(r.x1, labels.cols);
     const int y0 = scale(r.y0, labels.rows), y1 = scale(r.y1, labels.rows);
+    // The reference area starts at the reference row, or at the region's top when that is lower;
+    // a region entirely above the reference row is its own reference.
+    const int reference_top = reference_row < y1 ? std::max(y0, reference_row) : y0;
     RegionCounts c;
     for (int y = y0; y < y1; ++y) {
       const std::uint8_t* l = labels.ptr<std::uint8_t>(y);
+      const int analysed_before = c.analysed;
       for (int x = x0; x < x1; ++x) {
         const std::uint8_t v = l[x];
         if (v == outside) continue;
@@ -40,6 +45,7 @@ void count_regions(const FeedbackConfig& config, const ground::ObstacleMap& map,
         if (v == obstacle || (count_dropoff && v == dropoff)) ++c.hazard;
         if (v == unknown) ++c.unknown;
       }
+      if (y >= reference_top) c.reference += c.analysed - analysed_before;
     }
     out[i] = c;
   }
@@ -205,7 +211,7 @@ Decision Feedback::update(const ground::ObstacleMap& map, double t_ms) {
   }
   for (std::size_t i = 0; i < 3; ++i) {
     d.fraction[i] = counts_[i].fraction();
-    const bool by_fraction = counts_[i].analysed > 0 && d.fraction[i] > config_.alarm_fraction;
+    const bool by_fraction = counts_[i].reference > 0 && d.fraction[i] > config_.alarm_fraction;
     d.raw_alarm[i] = !metric ? by_fraction : (both ? by_fraction && confirmed[i] : confirmed[i]);
     d.motors[i] = persistence_[i].update(d.raw_alarm[i]);
   }

@@ -15,10 +15,11 @@ void DisparityConfidence::compute(const cv::Mat& disp, int row_begin, const Supp
     throw Error("disparity confidence: the disparity must be a non-empty CV_16UC1 frame");
   }
   if (win.radius_px < 1 || win.step_px < 1 || win.step_px > win.radius_px ||
-      win.side() * win.side() > 255 || win.tolerance_words < 0) {
+      win.side() * win.side() > 255 || win.tolerance_words < 0 ||
+      !(win.row_slope_words >= 0.0 && win.row_slope_words <= 64.0)) {
     throw Error(
         "disparity confidence: the window needs radius >= 1, step in [1, radius], at most "
-        "255 samples and a tolerance >= 0");
+        "255 samples, a tolerance >= 0 and a row slope in [0, 64] words");
   }
   const int w = disp.cols, h = disp.rows;
   const int r = win.radius_px, step = win.step_px, n = r / step;
@@ -41,34 +42,37 @@ void DisparityConfidence::compute(const cv::Mat& disp, int row_begin, const Supp
     std::memcpy(dst + reach, disp.ptr<std::uint16_t>(v), sizeof(std::uint16_t) * w);
   }
 
-  const auto tol = static_cast<std::uint16_t>(std::min(win.tolerance_words, 0xFFFF));
   for (int v = row_begin; v < h; ++v) {
     const std::uint16_t* __restrict p =
         padded_.data() + static_cast<std::ptrdiff_t>(v - first + reach) * pw + reach;
-    // One 16-bit counter per column: the supporting samples in the low byte, the in-frame samples
-    // in the high byte (at most 225 each), so that the loop streams one accumulator.
+    // One 16-bit counter per column: the agreeing samples in the low byte, the valid samples in
+    // the high byte (at most 225 each), so that the loop streams one accumulator.
     std::uint16_t* __restrict acc = counts_.data();
     std::memset(acc, 0, sizeof(std::uint16_t) * w);
     for (int j = -n; j <= n; ++j) {
       const std::uint16_t* row = p + static_cast<std::ptrdiff_t>(j * step) * pw;
+      // The tolerance of this row of samples: wider by the expected change of a surface's
+      // disparity over |j step| rows.
+      const auto tol = static_cast<std::uint16_t>(
+          std::min(win.tolerance_words +
+                       static_cast<int>(std::lround(std::abs(j * step) * win.row_slope_words)),
+                   0x7FFF));
       for (int i = -n; i <= n; ++i) {
         const std::uint16_t* __restrict q = row + i * step;
         for (int u = 0; u < w; ++u) {
           const std::uint16_t x = p[u], y = q[u];
           const auto diff = static_cast<std::uint16_t>(x > y ? x - y : y - x);
-          // kOutsideWord and 0 never support a valid x (|x - y| > tol for the outside marker as
-          // long as valid words stay below 0xFFFF - tol; 0 is tested).
-          const auto agree = static_cast<std::uint16_t>((diff <= tol) & (y != 0));
-          const auto inframe = static_cast<std::uint16_t>((y != kOutsideWord) << 8);
-          acc[u] = static_cast<std::uint16_t>(acc[u] + (agree | inframe));
+          const auto valid = static_cast<std::uint16_t>((y != 0) & (y != kOutsideWord));
+          const auto agree = static_cast<std::uint16_t>((diff <= tol) & valid);
+          acc[u] = static_cast<std::uint16_t>(acc[u] + (agree | (valid << 8)));
         }
       }
     }
     std::uint8_t* __restrict out = conf.ptr<std::uint8_t>(v);
     for (int u = 0; u < w; ++u) {
       const std::uint16_t x = p[u];
-      const int support = acc[u] & 0xFF, inframe = std::max(acc[u] >> 8, 1);
-      const float share = static_cast<float>(support) / static_cast<float>(inframe);
+      const int support = acc[u] & 0xFF, samples = std::max(acc[u] >> 8, kMinSupportSamples);
+      const float share = static_cast<float>(support) / static_cast<float>(samples);
       const bool valid = x != 0 && x != kOutsideWord;
       out[u] = valid ? static_cast<std::uint8_t>(255.0f * share + 0.5f) : 0;
     }

@@ -130,23 +130,29 @@ static int max_word_of(const GroundConfig& c) {
   return std::clamp(static_cast<int>(std::lround(c.max_disparity_px * 8)) + 1, 2, 0xFFFF);
 }
 
-/// First row of the obstacle map: from the search region's top upwards while the nominal ground
-/// point of the row is below the horizon, at most map_max_distance_m ahead and its disparity at
-/// least map_min_disparity_px (all three only get worse upwards), and not above map_top_fraction.
-static int map_top_of(const CameraGeometry& g, const GroundConfig& c, int region_top) {
-  const GroundLine nominal = nominal_ground_line(g);
-  const int limit =
-      std::clamp(static_cast<int>(std::lround(c.map_top_fraction * g.height)), 0, region_top);
+/// First row of the obstacle map for the ground plane of camera `g` (height and tilt) and its line:
+/// from the search region's top upwards while the ground point of the row is below the horizon, at
+/// most map_max_distance_m ahead and its disparity at least map_min_disparity_px (all three only
+/// get worse upwards), and not above `limit`.
+static int map_top_of(const CameraGeometry& g, const GroundLine& line, const GroundConfig& c,
+                      int region_top, int limit) {
   int top = region_top;
   while (top > limit) {
     const int v = top - 1;
     const double depression = ray_depression_rad(g, v);
     if (!(depression > 0)) break;
     if (g.height_m / std::tan(depression) > c.map_max_distance_m) break;
-    if (nominal.at(v) < c.map_min_disparity_px) break;
+    if (line.at(v) < c.map_min_disparity_px) break;
     top = v;
   }
   return top;
+}
+
+/// The map's fixed first row: map_top_of the nominal geometry, not above map_top_fraction.
+static int map_top_of(const CameraGeometry& g, const GroundConfig& c, int region_top) {
+  const int limit =
+      std::clamp(static_cast<int>(std::lround(c.map_top_fraction * g.height)), 0, region_top);
+  return map_top_of(g, nominal_ground_line(g), c, region_top, limit);
 }
 
 static const GroundConfig& checked(const CameraGeometry& g, const GroundConfig& c) {
@@ -293,8 +299,21 @@ const GroundResult& GroundDetector::process(const cv::Mat& disparity, ObstacleMa
   r.a = line.a;
   r.b = line.b;
 
-  // 4. Obstacle map.
-  mapper_.build(*work_, map_top_, line, r.height_m, config_.obstacle, map, applied, region_top_);
+  // 4. Obstacle map. The far limits follow the plane of the line in use (a head pitched up by 8
+  // degrees would otherwise map the nominal 3.5 m row at 5.4 m, where the stereo's error is two to
+  // three times the margin), never above the fixed map_top_: rows in between are kOutside.
+  int frame_top = map_top_;
+  if (map_top_ < region_top_) {
+    CameraGeometry plane = geometry_;
+    double tilt = 0;
+    if (plane_from_line(line, geometry_, plane.height_m, tilt)) {
+      plane.tilt_rad = tilt;
+      frame_top = map_top_of(plane, line, config_, region_top_, map_top_);
+    }
+  }
+  r.map_top_frame = frame_top;
+  mapper_.build(*work_, frame_top, line, r.height_m, config_.obstacle, map, applied, region_top_);
+  map.region_top = map_top_;
   map.rotated = r.rotated;
   map.roll_rad = applied;
   map.labels.copyTo(prev_labels_);

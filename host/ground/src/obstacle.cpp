@@ -162,6 +162,7 @@ void ObstacleMapper::build(const cv::Mat& disp, int region_top, const GroundLine
     window.radius_px = cfg.support_radius_px;
     window.step_px = std::clamp(cfg.support_step_px, 1, cfg.support_radius_px);
     window.tolerance_words = static_cast<int>(std::lround(8.0 * cfg.support_tolerance_px));
+    window.row_slope_words = std::min(8.0 * std::abs(line.a), 64.0);
     confidence_.compute(disp, region_top, window, map.confidence);
     min_confidence =
         static_cast<std::uint8_t>(std::clamp(std::lround(255.0 * cfg.min_support), 0L, 255L));

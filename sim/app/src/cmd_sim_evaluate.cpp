@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include <array>
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
@@ -22,6 +23,7 @@
 #include "glasses/eval/aid_eval.hpp"
 #include "glasses/eval/sweep.hpp"
 #include "glasses/feedback/audio.hpp"
+#include "glasses/feedback/config.hpp"
 #include "glasses/sim/scenario.hpp"
 #include "glasses/sim/scene.hpp"
 #include "glasses/stereo/error.hpp"
@@ -35,6 +37,18 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+/// The scenario with its truth regions set to the aid's (a scenario that names no truth regions is
+/// scored on the rows the aid's motors look at: with feedback regions over the whole height, an
+/// obstacle seen only in the far rows is then in range, not a false alarm).
+std::shared_ptr<const sim::Scenario> with_aid_regions(
+    std::shared_ptr<const sim::Scenario> s, const std::array<feedback::Region, 3>& regions) {
+  auto copy = std::make_shared<sim::Scenario>(*s);
+  for (std::size_t i = 0; i < regions.size(); ++i) {
+    copy->truth.regions[i] = {regions[i].x0, regions[i].y0, regions[i].x1, regions[i].y1};
+  }
+  return copy;
 }
 
 struct EvaluateArgs {
@@ -234,6 +248,7 @@ int run_evaluate(const EvaluateArgs& a) {
       sim::set_rig_size(with_size->rig, a.size, "--size");
       s = std::move(with_size);
     }
+    if (!s->truth.regions_given) s = with_aid_regions(std::move(s), config.feedback.regions);
     bases.push_back(std::move(s));
   }
   std::vector<eval::SweepWalk> sweep;

@@ -293,6 +293,7 @@ void read_truth(const MapReader& r, TruthSpec& t) {
       if (!(v[0] < v[2] && v[1] < v[3])) r.fail(key, "needs x0 < x1 and y0 < y1");
       t.regions[i] = v;
     }
+    t.regions_given = true;
   }
 }
 

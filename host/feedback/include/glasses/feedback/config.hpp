@@ -32,6 +32,11 @@ struct FeedbackConfig {
   /// use the fraction.
   std::string hazard_rule = "fraction";
   double alarm_fraction = 0.05;
+  /// The fraction rule's reference area (docs/feedback.md, "Regions"): hazard pixels of the whole
+  /// region are compared with alarm_fraction x its analysed pixels in the rows >= this x height
+  /// (keep it at ground.region_top_fraction), so that regions reaching up into the far rows
+  /// (y0 0) need as many hazard pixels as the lower half did. Regions with y0 >= it: unchanged.
+  double alarm_reference_top = 0.5;
   /// Whether kDropOff pixels (stairs down, curb, hole) count as hazard pixels like kObstacle.
   bool dropoff_is_obstacle = true;
   /// Hazards (hazards.hpp): a connected component of hazard pixels is a hazard when it has at
@@ -97,7 +102,7 @@ struct FeedbackConfig {
   /// message naming the key. Region values are "x0,y0,x1,y1"; booleans true/false/1/0.
   std::string set(std::string_view key, std::string_view value);
   /// All keys understood by set(), for help texts.
-  static const std::array<std::string_view, 34>& keys();
+  static const std::array<std::string_view, 35>& keys();
 };
 
 }  // namespace glasses::feedback

@@ -20,10 +20,15 @@ struct RegionCounts {
   int analysed = 0;  ///< pixels with a label other than kOutside
   int hazard = 0;    ///< kObstacle (+ kDropOff when configured)
   int unknown = 0;   ///< kUnknown: the ground stage cannot tell ground from obstacle there
+  /// The fraction rule's reference area: analysed pixels in the region's rows at or below
+  /// FeedbackConfig::alarm_reference_top (all analysed pixels for a region entirely above it), so
+  /// that a region reaching up into the far rows needs as many hazard pixels as the lower half.
+  int reference = 0;
   [[nodiscard]] double unknown_fraction() const {
     return analysed > 0 ? double(unknown) / analysed : 0.0;
   }
-  [[nodiscard]] double fraction() const { return analysed > 0 ? double(hazard) / analysed : 0.0; }
+  /// hazard / reference (hazard pixels of the whole region; may exceed 1 for a tall region).
+  [[nodiscard]] double fraction() const { return reference > 0 ? double(hazard) / reference : 0.0; }
 };
 
 /// Counts hazard pixels of the three regions; no allocation.

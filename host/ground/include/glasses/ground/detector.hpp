@@ -32,8 +32,10 @@ struct GroundConfig {
   /// disparity of at least map_min_disparity_px. Rows above that are kOutside. The line fitted on
   /// the search region is extrapolated to the rows above it, with a margin growing with the
   /// distance from the search region (ObstacleConfig::line_slope_error).
-  /// Default 0.5: off (the map is the search region). 0 turns the far region on; not the default
-  /// because it raised motor-on without cause on the head_motion walk (docs/ground.md).
+  /// In each frame the far limits apply to the plane of the line in use (GroundResult::
+  /// map_top_frame). Default 0.5: off (the map is the search region). 0 turns the far region on
+  /// (with feedback regions of y0 = 0); not the default yet: the evaluation's truth regions are the
+  /// lower half, so far warnings count as false there (docs/ground.md, "Far region").
   double map_top_fraction = 0.5;
   /// The far limit: 3.5 m (the camera senses 1-5 m; beyond 3.5 m the far margin's height
   /// tolerance exceeds 0.27 m at 320x240, and far rows add false alarms: docs/ground.md).
@@ -87,6 +89,11 @@ struct GroundResult {
   int points = 0;       ///< v-disparity points handed to the fit
   double height_m = 0;  ///< camera height used for the tolerances
   int frames_since_fit = 0;
+  /// First labelled row of this frame's map (>= map_top()): the far limits (map_max_distance_m,
+  /// map_min_disparity_px) applied to the plane of the line in use, so that a head pitched up does
+  /// not map ground beyond the far limit (docs/ground.md, "Far region"). Rows in
+  /// [map_top(), map_top_frame) are kOutside.
+  int map_top_frame = 0;
   RansacStats ground_stats;
   RansacStats roll_stats;
 };
@@ -109,7 +116,9 @@ class GroundDetector {
   const GroundConfig& config() const { return config_; }
   const CameraGeometry& geometry() const { return geometry_; }
   int region_top() const { return region_top_; }
-  /// First row of the obstacle map (<= region_top(); from the nominal geometry, fixed).
+  /// First row of the obstacle map (<= region_top(); from the nominal geometry, fixed; the
+  /// ObstacleMap's region_top). Per frame the labelled rows may start lower
+  /// (GroundResult::map_top_frame).
   int map_top() const { return map_top_; }
   /// Forget the previous frame (line, labels) and reseed the generator.
   void reset();

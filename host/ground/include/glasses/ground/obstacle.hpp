@@ -36,23 +36,22 @@ struct ObstacleConfig {
   /// 2r+1 pixels) become kUnknown. 0: off.
   int speckle_radius_px = 2;
   /// Confidence (docs/ground.md, "Confidence"): a valid pixel is trusted when at least
-  /// min_support of the in-frame samples of its support window (every support_step_px pixels
-  /// within support_radius_px) are valid and within support_tolerance_px of its disparity;
-  /// untrusted pixels become kUnknown. support_radius_px 0: off (every valid pixel trusted).
-  /// Off by default: measured on the standard walks it removes most true detections (standing
-  /// >= 0.20 m 82 % -> 8 % of in-range frames) and on real KITTI ground it rejects nearly every
-  /// ground pixel (docs/ground.md, "Confidence"); 4 is the setting measured there.
-  int support_radius_px = 0;
+  /// min_support of the valid samples of its support window (every support_step_px pixels within
+  /// support_radius_px; at least kMinSupportSamples counted) are within support_tolerance_px of
+  /// its disparity, widened by the ground line's slope per row of vertical offset; untrusted
+  /// pixels become kUnknown. support_radius_px 0: off (every valid pixel trusted). On by
+  /// default (radius 4 with invalid_ground_fraction 0.5, README "Issue 13's new rules").
+  int support_radius_px = 4;
   int support_step_px = 2;
-  double support_tolerance_px = 0.25;
+  double support_tolerance_px = 1.0;
   double min_support = 0.5;
   /// A mostly invalid near-field block (invalid_block_*) is an obstacle only where what can be
   /// seen ends just nearer than it: the trusted pixels (valid and not kUnknown: the ground, or an
   /// obstacle's lower part) of the block below it (nearer, same columns) are at least this share
   /// of that block's in-frame pixels, or the block below is such an obstacle block itself.
   /// Otherwise its invalid pixels stay kUnknown. 0: every mostly invalid block is an obstacle (the
-  /// rule before the confidence, the default; 0.5 is the setting measured with the confidence).
-  double invalid_ground_fraction = 0.0;
+  /// rule before the confidence); 0.5, the default, goes with the confidence.
+  double invalid_ground_fraction = 0.5;
 };
 
 class ObstacleMapper {

@@ -82,6 +82,9 @@ struct TruthSpec {
   /// Regions as fractions x0, y0, x1, y1 (glasses::feedback::Region rules), left, centre, right.
   std::array<std::array<double, 4>, 3> regions{
       {{0.0, 0.5, 1.0 / 3.0, 1.0}, {1.0 / 3.0, 0.5, 2.0 / 3.0, 1.0}, {2.0 / 3.0, 0.5, 1.0, 1.0}}};
+  /// The scenario file set `regions`. If not, `glasses sim evaluate` scores against the aid's own
+  /// regions (feedback.region of its --config), so that truth and aid look at the same rows.
+  bool regions_given = false;
 };
 
 enum class ObjectKind { kBox, kBar, kPole, kWall, kPedestrian, kCurb, kStairs, kHole };
