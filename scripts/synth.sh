@@ -9,6 +9,7 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 rtl="$root/rtl"
 out="${SYNTH_OUT:-$root/build/synth}"
+source "$root/scripts/synth_config.sh"
 mkdir -p "$out"
 files="stereo_pkg.sv stereo_delay.sv stereo_rectify.sv stereo_min_tree.sv stereo_sgm_step.sv stereo_census.sv
        stereo_costs.sv stereo_aggregate.sv stereo_select.sv stereo_subpixel.sv stereo_median.sv
@@ -24,22 +25,7 @@ fi
 
 for cfg in "${configs[@]}"; do
   [ "${SYNTH_SUMMARY_ONLY:-0}" = 1 ] && break
-  # WxH_D<d>[_<cw>x<ch>][_F<f>]: size, disparities, Census window (9x7), folding F (1).
-  IFS=_ read -r -a parts <<< "$cfg"
-  size="${parts[0]}"; w="${size%x*}"; h="${size#*x}"; d=""; win="9x7"; fold=1
-  for p in "${parts[@]:1}"; do
-    case "$p" in
-      D*) d="${p#D}" ;;
-      F*) fold="${p#F}" ;;
-      *x*) win="$p" ;;
-      *) echo "synth.sh: config $cfg: unknown part '$p' (WxH_D<d>[_<cw>x<ch>][_F<f>])" >&2; exit 2 ;;
-    esac
-  done
-  if [ -z "$d" ]; then echo "synth.sh: config $cfg has no _D<d>" >&2; exit 2; fi
-  cw="${win%x*}"; ch="${win#*x}"
-  # Rectify ring rows: what the shipped glasses calibrations need (glasses-320x240: 20,
-  # glasses-752x480: 41; rtl/README.md, "Rectify"), node memories for grids of 16..64 pixels.
-  rr=42; [ "$h" -le 240 ] && rr=20
+  synth_parse_config synth.sh "$cfg"   # w h d win cw ch fold rr (scripts/synth_config.sh)
   log="$out/$cfg.log"
   echo "synth $cfg (MAX_W=$w MAX_H=$h D=$d window $win F=$fold RROWS=$rr) -> $log"
   start=$(date +%s)

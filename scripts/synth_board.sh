@@ -14,6 +14,7 @@ rtl="$root/rtl"
 brd="$root/hw/glasses/rtl"
 top_dir="$root/hw/glasses/top"
 out="${SYNTH_OUT:-$root/build/synth-board}"
+source "$root/scripts/synth_config.sh"
 mkdir -p "$out"
 stereo_files="stereo_pkg.sv stereo_delay.sv stereo_rectify.sv stereo_min_tree.sv stereo_sgm_step.sv
               stereo_census.sv stereo_costs.sv stereo_aggregate.sv stereo_select.sv stereo_subpixel.sv
@@ -43,21 +44,7 @@ for cfg in "${configs[@]}"; do
     echo "synth $cfg -> $log"
   else
     top=glasses_board_top
-    # WxH_D<d>[_<cw>x<ch>][_F<f>], as scripts/synth.sh.
-    IFS=_ read -r -a parts <<< "$cfg"
-    size="${parts[0]}"; w="${size%x*}"; h="${size#*x}"; d=""; win="9x7"; fold=1
-    for p in "${parts[@]:1}"; do
-      case "$p" in
-        D*) d="${p#D}" ;;
-        F*) fold="${p#F}" ;;
-        *x*) win="$p" ;;
-        *) echo "synth_board.sh: config $cfg: unknown part '$p' (WxH_D<d>[_<cw>x<ch>][_F<f>])" >&2; exit 2 ;;
-      esac
-    done
-    if [ -z "$d" ]; then echo "synth_board.sh: config $cfg has no _D<d>" >&2; exit 2; fi
-    cw="${win%x*}"; ch="${win#*x}"
-    # Rectify ring rows of the shipped calibrations (rtl/README.md, "Rectify"), as scripts/synth.sh.
-    rr=42; [ "$h" -le 240 ] && rr=20
+    synth_parse_config synth_board.sh "$cfg"   # w h d win cw ch fold rr (scripts/synth_config.sh)
     chparam="chparam -set MAX_W $w -set MAX_H $h -set D $d -set CWIN $cw -set CHIN $ch -set RROWS $rr -set F $fold $top;"
     echo "synth $cfg (MAX_W=$w MAX_H=$h D=$d window $win RROWS=$rr F=$fold) -> $log"
   fi

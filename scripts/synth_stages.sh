@@ -19,18 +19,8 @@ shift || true
 folds=("$@")
 [ "${#folds[@]}" -eq 0 ] && folds=(1 2 4)
 
-IFS=_ read -r -a parts <<< "$cfg"
-size="${parts[0]}"; w="${size%x*}"; h="${size#*x}"; d=""; win="9x7"
-for p in "${parts[@]:1}"; do
-  case "$p" in
-    D*) d="${p#D}" ;;
-    *x*) win="$p" ;;
-    *) echo "synth_stages.sh: config $cfg: unknown part '$p' (WxH_D<d>[_<cw>x<ch>])" >&2; exit 2 ;;
-  esac
-done
-if [ -z "$d" ]; then echo "synth_stages.sh: config $cfg has no _D<d>" >&2; exit 2; fi
-cw="${win%x*}"; ch="${win#*x}"
-rr=42; [ "$h" -le 240 ] && rr=20
+source "$root/scripts/synth_config.sh"
+synth_parse_config synth_stages.sh "$cfg"   # w h d win cw ch rr (F comes from the arguments)
 files="stereo_pkg.sv stereo_delay.sv stereo_rectify.sv stereo_min_tree.sv stereo_sgm_step.sv stereo_census.sv
        stereo_costs.sv stereo_aggregate.sv stereo_select.sv stereo_subpixel.sv stereo_median.sv
        stereo_output.sv stereo_top.sv"

@@ -235,6 +235,7 @@ def main():
               f"({r['fmax_mhz_low']}-{r['fmax_mhz_high']} MHz estimated): {r['critical_luts']} LUT, "
               f"{r['critical_carry4']} CARRY4, {r['critical_muxf']} MUXF; "
               f"{r['critical_from']} -> {r['critical_to']}")
+        print(f"  deepest path's nets: {' -> '.join(r['deepest_nets'])}")
 
 
 NEG = float("-inf")
@@ -325,7 +326,7 @@ def analyse(cells, kind, driver, names, static_bits, start_delay, dedicated, cel
         return lev[bit]
 
     worst = None
-    worst_levels = (0, None, None)
+    worst_levels = (0, None, None, None)
     for cname, c in cells.items():
         k = kind[cname]
         if k in comb or k in ("io", "other"):
@@ -353,7 +354,7 @@ def analyse(cells, kind, driver, names, static_bits, start_delay, dedicated, cel
                              "to": names.get(b, cname) + f" -> {c['type']}.{port}", "end": b}
                 lv = levels(b)
                 if lv > worst_levels[0]:
-                    worst_levels = (lv, names.get(b, str(b)), c["type"] + "." + port)
+                    worst_levels = (lv, names.get(b, str(b)), c["type"] + "." + port, b)
     if worst is None:
         return None
     # The slowest path's named nets, start to end (yosys's internal $-names left out).
@@ -363,7 +364,21 @@ def analyse(cells, kind, driver, names, static_bits, start_delay, dedicated, cel
         if n and not n.startswith("$") and (not trace or trace[-1] != n):
             trace.append(n)
         b = memo[b][6] if b in memo else None
+    # The deepest path's named nets (most LUTs), start to end: back through the deepest input.
+    deep, b = [], worst_levels[3]
+    while b is not None and b in driver and lev.get(b, 0) > 0:
+        n = names.get(b)
+        if n and not n.startswith("$") and (not deep or deep[-1] != n):
+            deep.append(n)
+        cname, _ = driver[b]
+        ins = [ib for ip in comb_inputs(cname)
+               for ib in bitlist(cells[cname]["connections"].get(ip, []))
+               if isinstance(ib, int) and ib in lev]
+        b = max(ins, key=lambda ib: lev[ib]) if ins else None
+    if b is not None and names.get(b) and (not deep or deep[-1] != names[b]):
+        deep.append(names[b])
     return {
+        "deepest_nets": list(reversed(deep)),
         "critical_nets": list(reversed(trace)),
         "logic_levels": int(worst_levels[0]),
         "logic_levels_end": f"{worst_levels[1]} ({worst_levels[2]})",
