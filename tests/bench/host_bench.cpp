@@ -10,12 +10,11 @@
 //   courtyard:   boxes, a pole and a pedestrian on tiles (obstacles in most frames);
 //   head_motion: the same kind of walk with fast head roll (rotated frames: the costliest path).
 // One iteration is one frame (Time and CPU per frame). Counters: allocs_per_frame = malloc & co.
-// and operator new calls per frame inside the timed calls (interposed below; the target is 0),
-// rotated = share of frames rotated by the roll stage.
+// and operator new calls per frame inside the timed calls (tests/common/alloc_counter.hpp; the
+// target is 0), rotated = share of frames rotated by the roll stage.
 #include <benchmark/benchmark.h>
 
 #include <atomic>
-#include <cerrno>
 #include <cstddef>
 #include <cstdio>
 #include <exception>
@@ -30,72 +29,8 @@
 #include "glasses/sim/scene.hpp"
 #include "glasses/stereo/engine.hpp"
 
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-inline void note() {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-}
-}  // namespace
-
-#if defined(__SANITIZE_ADDRESS__)
-#define GLASSES_HOST_BENCH_UNDER_ASAN 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define GLASSES_HOST_BENCH_UNDER_ASAN 1
-#endif
-#endif
-
-#if defined(GLASSES_HOST_BENCH_UNDER_ASAN)
-// Under ASan malloc is the sanitizer's: count through its allocator hook (as test_ground_alloc).
-extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*)(const volatile void*,
-                                                                  std::size_t),
-                                                         void (*)(const volatile void*));
-namespace {
-void on_sanitizer_malloc(const volatile void*, std::size_t) {
-  note();
-}
-void on_sanitizer_free(const volatile void*) {}
-[[maybe_unused]] const int g_hooks_installed =
-    __sanitizer_install_malloc_and_free_hooks(on_sanitizer_malloc, on_sanitizer_free);
-}  // namespace
-#else
-// glibc: every allocation (operator new, OpenCV's fastMalloc, ...) ends in one of these.
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* __libc_memalign(std::size_t, std::size_t);
-
-void* malloc(std::size_t n) {
-  note();
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t n, std::size_t m) {
-  note();
-  return __libc_calloc(n, m);
-}
-void* realloc(void* p, std::size_t n) {
-  note();
-  return __libc_realloc(p, n);
-}
-void* memalign(std::size_t a, std::size_t n) {
-  note();
-  return __libc_memalign(a, n);
-}
-void* aligned_alloc(std::size_t a, std::size_t n) {
-  note();
-  return __libc_memalign(a, n);
-}
-int posix_memalign(void** out, std::size_t a, std::size_t n) {
-  note();
-  void* p = __libc_memalign(a, n);
-  if (!p) return ENOMEM;
-  *out = p;
-  return 0;
-}
-}
-#endif
+// Last: it defines malloc & co., which the headers above must have declared first.
+#include "../common/alloc_counter.hpp"
 
 namespace {
 
