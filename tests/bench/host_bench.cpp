@@ -11,7 +11,8 @@
 //   head_motion: the same kind of walk with fast head roll (rotated frames: the costliest path).
 // One iteration is one frame (Time and CPU per frame). Counters: allocs_per_frame = malloc & co.
 // and operator new calls per frame inside the timed calls (tests/common/alloc_counter.hpp; the
-// target is 0), rotated = share of frames rotated by the roll stage.
+// target is 0), rotated = share of frames rotated by the roll stage, messages = spoken messages
+// per frame (host, host_far).
 #include <benchmark/benchmark.h>
 
 #include <atomic>
@@ -111,15 +112,19 @@ void host_with(benchmark::State& state, const RunConfig& config, const char* nam
   options.stereo = false;
   Aid aid(config, w.calibration, options);
   aid.process_disparity(w.words[0], 0);  // the first frame allocates the outputs
-  long rotated = 0, steps = 0;
+  long rotated = 0, steps = 0, messages = 0;
   double t_ms = 0;
   frames_loop(state, w.words.size(), [&](std::size_t i) {
     t_ms += 1000.0 / w.fps;
     const auto& step = aid.process_disparity(w.words[i], t_ms);
     rotated += step.ground->rotated ? 1 : 0;
+    messages += step.decision.speech ? 1 : 0;
     ++steps;
   });
   state.counters["rotated"] = static_cast<double>(rotated) / static_cast<double>(steps);
+  // Spoken messages per frame: each message's text is the one allocation a frame may make
+  // (Decision::speech is a std::string longer than the small-string buffer).
+  state.counters["messages"] = static_cast<double>(messages) / static_cast<double>(steps);
 }
 
 /// The whole host with the built-in defaults (far region off).

@@ -134,6 +134,53 @@ TEST(CentreDistance, TheMapsTiltIsUsed) {
   EXPECT_FALSE(Feedback(immediate()).update(m, 0).center_distance_m.has_value());
 }
 
+TEST(CentreDistance, DropOffIsAtItsEdgeNotAtTheLowerSurface) {
+  // Flat ground that steps down by 0.30 m at `edge` metres straight ahead (|lateral| <= 1 m): the
+  // pixels whose ray passes over the edge see the lower surface, labelled kDropOff with its exact
+  // depth. The walker's distance to that hazard is the edge; the lower surface's nearest visible
+  // point lies 19 % farther (occluded by the edge: edge (h + 0.30) / h at h = 1.6 m).
+  const ground::CameraGeometry g = rig(45);
+  for (const double edge : {0.9, 1.2, 1.4}) {
+    ObstacleMap m;
+    m.labels.create(g.height, g.width, CV_8UC1);
+    m.depth_m.create(g.height, g.width, CV_32FC1);
+    m.labels.setTo(static_cast<int>(Label::kOutside));
+    m.depth_m.setTo(0.0f);
+    m.region_top = g.height / 2;
+    m.camera = g;
+    const double c = std::cos(g.tilt_rad), s = std::sin(g.tilt_rad), step = 0.30;
+    double lower_nearest = 1e9;
+    for (int v = m.region_top; v < g.height; ++v) {
+      const double y = (v - g.cy) / g.focal_px;
+      const double forward = c - y * s, down = s + y * c;
+      for (int u = 0; u < g.width; ++u) {
+        const double lateral = (u - g.cx) / g.focal_px;
+        double z = g.height_m / down;  // the ground plane's hit
+        Label label = Label::kGround;
+        if (z * forward > edge && std::abs(z * lateral) <= 1.0) {
+          z = (g.height_m + step) / down;  // over the edge: the lower surface
+          label = Label::kDropOff;
+          lower_nearest = std::min(lower_nearest, std::hypot(z * forward, z * lateral));
+        }
+        m.labels.at<std::uint8_t>(v, u) = static_cast<std::uint8_t>(label);
+        m.depth_m.at<float>(v, u) = static_cast<float>(z);
+      }
+    }
+    ASSERT_GT(lower_nearest, edge * (1.6 + step) / 1.6 - 0.02);
+    std::vector<float> out;
+    ASSERT_TRUE(centre_hazard_distances(FeedbackConfig{}, m, out));
+    ASSERT_FALSE(out.empty());
+    // Within the percentile's bias over the 0.2-0.7 m deep hazard (docs/feedback.md).
+    EXPECT_NEAR(low_quantile(out, 0.05), edge, 0.06) << "edge at " << edge << " m";
+    EXPECT_LT(low_quantile(out, 0.05), lower_nearest - 0.1) << "edge at " << edge << " m";
+    // Only the nearer crossing of the ground plane is taken: with no camera height the pixels
+    // count at their own depth (the lower surface).
+    m.camera.height_m = 0;
+    ASSERT_TRUE(centre_hazard_distances(FeedbackConfig{}, m, out));
+    EXPECT_GT(low_quantile(out, 0.05), lower_nearest - 0.01);
+  }
+}
+
 TEST(CentreDistance, StrayPixelsDoNotPullThePercentile) {
   ObstacleMap m;
   face_map(rig(45), 1.1, 0.0, 0.6, 0.3, m);

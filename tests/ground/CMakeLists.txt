@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: Apache-2.0
-add_executable(test_ground test_confidence.cpp test_detector.cpp test_far_region.cpp test_parts.cpp test_robust.cpp)
+add_executable(test_ground test_confidence.cpp test_detector.cpp test_far_region.cpp test_parts.cpp test_robust.cpp
+  test_size_filter.cpp)
 target_link_libraries(test_ground PRIVATE glasses_ground_synthetic GTest::gtest_main glasses_warnings)
 gtest_discover_tests(test_ground)
 

@@ -38,6 +38,8 @@ TEST(Allocation, NoneAfterTheFirstFrame) {
   for (int i = 0; i < 4; ++i) frames.push_back(w);
   GroundConfig cfg;
   cfg.max_previous_frames = 2;
+  cfg.obstacle.min_obstacle_size_m = 0.15;  // the size filter (off by default) runs too
+  cfg.obstacle.min_dropoff_size_m = 0.20;
   GroundDetector det(g, cfg);
   ObstacleMap map;
   det.process(frames[0], map);  // the first frame may allocate (output matrices)

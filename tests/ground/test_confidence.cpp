@@ -76,6 +76,51 @@ TEST(DisparityConfidence, MatchesTheDefinitionPixelByPixel) {
   }
 }
 
+TEST(DisparityConfidence, PairwiseCountsMatchTheDefinitionOnLargeFrames) {
+  // Frames of the two sensor sizes with the engines' kind of words (a sloped surface with noise,
+  // holes, outside corners of a rotation), the default window and the glasses' row slope, from
+  // several first rows; and words next to kOutsideWord, which take the sample-by-sample path.
+  cv::RNG rng(5);
+  DisparityConfidence conf;
+  cv::Mat c;
+  for (const cv::Size size : {cv::Size(320, 240), cv::Size(752, 480)}) {
+    cv::Mat d(size, CV_16UC1);
+    for (int v = 0; v < d.rows; ++v) {
+      for (int u = 0; u < d.cols; ++u) {
+        const int r = rng.uniform(0, 100);
+        const int word = 8 * (10 + v / 8) + rng.uniform(-12, 13);
+        d.at<std::uint16_t>(v, u) =
+            r < 8 ? 0 : (r < 11 || u + v < 40 ? kOutsideWord : static_cast<std::uint16_t>(word));
+      }
+    }
+    for (const SupportWindow w : {SupportWindow{4, 2, 8, 0.22}, SupportWindow{3, 1, 4, 0.0}}) {
+      for (const int row_begin : {0, 3, d.rows / 2, d.rows - 2}) {
+        conf.compute(d, row_begin, w, c);
+        int mismatches = 0;
+        for (int v = 0; v < d.rows; ++v) {
+          for (int u = 0; u < d.cols; ++u) {
+            mismatches += c.at<std::uint8_t>(v, u) != (v < row_begin ? 0 : reference(d, u, v, w));
+          }
+        }
+        EXPECT_EQ(mismatches, 0) << size << " from row " << row_begin;
+      }
+    }
+  }
+  cv::Mat high(23, 31, CV_16UC1);
+  const std::uint16_t values[] = {0, 0xFFF0, 0xFFF8, 0xFFFC, 0xFFFE, kOutsideWord, 300};
+  for (int v = 0; v < high.rows; ++v) {
+    for (int u = 0; u < high.cols; ++u) high.at<std::uint16_t>(v, u) = values[rng.uniform(0, 7)];
+  }
+  const SupportWindow w{2, 1, 8, 0.0};
+  conf.compute(high, 4, w, c);
+  int mismatches = 0;
+  for (int v = 4; v < high.rows; ++v) {
+    for (int u = 0; u < high.cols; ++u)
+      mismatches += c.at<std::uint8_t>(v, u) != reference(high, u, v, w);
+  }
+  EXPECT_EQ(mismatches, 0);
+}
+
 TEST(DisparityConfidence, SurfaceIsTrustedScatterIsNot) {
   cv::Mat d(60, 80, CV_16UC1);
   // A slanted plane (one word per 4 rows) on the left, scattered matches among holes on the right,

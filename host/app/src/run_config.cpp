@@ -162,6 +162,8 @@ const std::map<std::string, Setter>& setters() {
     m["ground.obstacle.left_border_margin_px"] =
         GLASSES_FIELD(ground.obstacle.left_border_margin_px);
     m["ground.obstacle.speckle_radius_px"] = GLASSES_FIELD(ground.obstacle.speckle_radius_px);
+    m["ground.obstacle.min_obstacle_size_m"] = GLASSES_FIELD(ground.obstacle.min_obstacle_size_m);
+    m["ground.obstacle.min_dropoff_size_m"] = GLASSES_FIELD(ground.obstacle.min_dropoff_size_m);
     m["ground.obstacle.support_radius_px"] = GLASSES_FIELD(ground.obstacle.support_radius_px);
     m["ground.obstacle.support_step_px"] = GLASSES_FIELD(ground.obstacle.support_step_px);
     m["ground.obstacle.support_tolerance_px"] = GLASSES_FIELD(ground.obstacle.support_tolerance_px);

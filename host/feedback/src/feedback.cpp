@@ -75,11 +75,20 @@ bool centre_hazard_distances(const FeedbackConfig& config, const ground::Obstacl
     // Per unit depth: forward = cos(tilt) - (v - cy) sin(tilt) / f, lateral = (u - cx) / f.
     const auto forward = static_cast<float>(cos_t - (y - cam.cy) * inv_f * sin_t);
     const float forward2 = forward * forward;
+    // Depth at which this row's rays meet the ground plane (the camera height below): a drop-off
+    // pixel sees the lower surface beyond the edge, and its ray crossed the ground plane above the
+    // hole, at or beyond the edge, so that crossing is its hazard point (the edge for the nearest
+    // drop-off pixels), not the lower surface (0.15 m lower: 9 % farther at 1.6 m height).
+    const double descent = (y - cam.cy) * inv_f * cos_t + sin_t;  // drop per unit depth
+    const auto ground_z = static_cast<float>(cam.height_m > 0 && descent > 0
+                                                 ? cam.height_m / descent
+                                                 : std::numeric_limits<double>::infinity());
     for (int x = x0; x < x1; ++x) {
       const std::uint8_t v = l[x];
       if (v != obstacle && !(count_dropoff && v == dropoff)) continue;
-      const float zx = z[x];
+      float zx = z[x];
       if (!(zx > 0.0f) || !std::isfinite(zx)) continue;
+      if (v == dropoff) zx = std::min(zx, ground_z);
       const auto lateral = static_cast<float>((x - cam.cx) * inv_f);
       out.push_back(zx * std::sqrt(lateral * lateral + forward2));
     }

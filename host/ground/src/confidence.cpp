@@ -2,12 +2,69 @@
 #include "glasses/ground/confidence.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cstring>
 
 #include "glasses/ground/vdisparity.hpp"
 #include "glasses/stereo/error.hpp"
 
 namespace glasses::ground {
+
+namespace {
+
+/// The share as the output byte: round(255 * support / max(samples, kMinSupportSamples)).
+inline std::uint8_t share_byte(int support, int samples) {
+  const float share =
+      static_cast<float>(support) / static_cast<float>(std::max(samples, kMinSupportSamples));
+  return static_cast<std::uint8_t>(255.0f * share + 0.5f);
+}
+
+/// s[u] = |a[u] - b[u]| <= tol, and at_a[u] += s[u].
+void compare_row(const std::uint16_t* __restrict a, const std::uint16_t* __restrict b,
+                 std::uint16_t tol, std::uint8_t* __restrict s, std::uint8_t* __restrict at_a,
+                 int w) {
+  for (int u = 0; u < w; ++u) {
+    const std::uint16_t x = a[u], y = b[u];
+    const auto diff = static_cast<std::uint16_t>(x > y ? x - y : y - x);
+    const auto agree = static_cast<std::uint8_t>(diff <= tol);
+    s[u] = agree;
+    at_a[u] = static_cast<std::uint8_t>(at_a[u] + agree);
+  }
+}
+
+/// sum[u] += add[u].
+void add_row(const std::uint8_t* __restrict add, std::uint8_t* __restrict sum, int w) {
+  for (int u = 0; u < w; ++u) sum[u] = static_cast<std::uint8_t>(sum[u] + add[u]);
+}
+
+/// dst[u] = src[u], invalid words (0) as kOutsideWord; nonzero when a valid word + 1 > limit.
+std::uint16_t copy_row(const std::uint16_t* __restrict src, std::uint16_t* __restrict dst,
+                       std::uint16_t limit, int w) {
+  std::uint16_t above = 0;
+  for (int u = 0; u < w; ++u) {
+    const std::uint16_t x = src[u];
+    dst[u] = static_cast<std::uint16_t>(x | -static_cast<std::uint16_t>(x == 0));
+    above |= static_cast<std::uint16_t>(static_cast<std::uint16_t>(x + 1) > limit);
+  }
+  return above;
+}
+
+/// out[u] = share_byte(agree[u] + 1, samples[u]) where p[u] is valid, else 0; written so that the
+/// loop vectorises (the same float operations as share_byte).
+void share_row(const std::uint16_t* __restrict p, const std::uint8_t* __restrict agree,
+               const std::uint16_t* __restrict samples, std::uint8_t* __restrict out, int w) {
+  for (int u = 0; u < w; ++u) {
+    const auto support = static_cast<float>(agree[u] + 1);
+    const int count = samples[u];
+    const auto denominator = static_cast<float>(count < 4 ? 4 : count);
+    const int byte = static_cast<int>(255.0f * (support / denominator) + 0.5f);
+    const int keep = -static_cast<int>(p[u] != kOutsideWord);
+    out[u] = static_cast<std::uint8_t>(byte & keep);
+  }
+}
+static_assert(kMinSupportSamples == 4, "share_row's denominator");
+
+}  // namespace
 
 void DisparityConfidence::compute(const cv::Mat& disp, int row_begin, const SupportWindow& win,
                                   cv::Mat& conf) {
@@ -22,18 +79,124 @@ void DisparityConfidence::compute(const cv::Mat& disp, int row_begin, const Supp
         "255 samples, a tolerance >= 0 and a row slope in [0, 64] words");
   }
   const int w = disp.cols, h = disp.rows;
-  const int r = win.radius_px, step = win.step_px, n = r / step;
+  const int step = win.step_px, n = win.radius_px / step;
   const int reach = n * step;  // the farthest sample (<= r)
   row_begin = std::clamp(row_begin, 0, h);
   conf.create(h, w, CV_8UC1);
   for (int v = 0; v < row_begin; ++v) std::memset(conf.ptr<std::uint8_t>(v), 0, w);
   if (row_begin == h) return;
 
+  // The tolerance of each row offset j of samples: wider by the expected change of a surface's
+  // disparity over |j step| rows.
+  tolerance_.resize(static_cast<std::size_t>(n) + 1);
+  for (int j = 0; j <= n; ++j) {
+    tolerance_[static_cast<std::size_t>(j)] = static_cast<std::uint16_t>(std::min(
+        win.tolerance_words + static_cast<int>(std::lround(j * step * win.row_slope_words)),
+        0x7FFF));
+  }
+
   // Padded copy of the rows the windows read: [row_begin - reach, h) of the frame, kOutsideWord
-  // beyond the image so that those samples count as out of the frame.
+  // beyond the image. Invalid words (0) become kOutsideWord too, so that every sample that does
+  // not count is one value, farther than any tolerance from every valid word (checked below).
   const int first = std::max(row_begin - reach, 0);
   const int pw = w + 2 * reach;
   const int prows = (h - first) + 2 * reach;
+  const std::size_t cells = static_cast<std::size_t>(pw) * static_cast<std::size_t>(prows);
+  // Room for a window of every row (row_begin 0), so that a first row that moves from frame to
+  // frame (the far region follows the fitted plane) never grows the buffers: no allocation after
+  // the first frame of a size.
+  const std::size_t most = static_cast<std::size_t>(pw) * static_cast<std::size_t>(h + 2 * reach);
+  for (auto* buffer : {&valid_rows_, &agree_}) buffer->reserve(most);
+  padded_.reserve(most);
+  padded_.resize(cells);
+  std::fill(padded_.begin(), padded_.end(), kOutsideWord);
+  // A valid word w with w + tolerance >= kOutsideWord (w + 1 > limit, with kOutsideWord + 1 = 0).
+  const auto limit =
+      static_cast<std::uint16_t>(kOutsideWord - tolerance_[static_cast<std::size_t>(n)]);
+  std::uint16_t near_outside = 0;
+  for (int v = first; v < h; ++v) {
+    near_outside |= copy_row(
+        disp.ptr<std::uint16_t>(v),
+        padded_.data() + static_cast<std::ptrdiff_t>(v - first + reach) * pw + reach, limit, w);
+  }
+  if (near_outside != 0) {
+    // Valid words so large that kOutsideWord would lie within a tolerance of them: sample by
+    // sample (the definition; never with the engines' words, which stay below 8 x 1024).
+    compute_per_sample(disp, row_begin, win, conf);
+    return;
+  }
+  const auto row_of = [&](int v) {  // padded row of frame row v (v in [first - reach, h + reach))
+    return padded_.data() + static_cast<std::ptrdiff_t>(v - first + reach) * pw + reach;
+  };
+
+  // Valid samples per window, separably: per row the valid samples of the 2n + 1 columns
+  // u + i step, then per output row the sum over its 2n + 1 sample rows.
+  valid_rows_.resize(cells);
+  std::fill(valid_rows_.begin(), valid_rows_.end(), std::uint8_t{0});
+  const auto valid_row_of = [&](int v) {
+    return valid_rows_.data() + static_cast<std::ptrdiff_t>(v - first + reach) * pw + reach;
+  };
+  for (int v = first; v < h; ++v) {
+    const std::uint16_t* __restrict p = row_of(v);
+    std::uint8_t* __restrict out = valid_row_of(v);
+    for (int i = -n; i <= n; ++i) {
+      const std::uint16_t* __restrict q = p + i * step;
+      for (int u = 0; u < w; ++u) {
+        out[u] = static_cast<std::uint8_t>(out[u] + (q[u] != kOutsideWord));
+      }
+    }
+  }
+
+  // Agreeing samples per window. Between two valid pixels agreement is symmetric (the tolerance
+  // depends on |dy| only), so each pair (a, a + o) of the forward half of the offsets is compared
+  // once and counted at both ends; p itself agrees with itself. A pair with a non-counting end
+  // never agrees with a valid one (the kOutsideWord check above); what it adds at an invalid pixel
+  // is never read (invalid pixels get 0).
+  agree_.resize(cells);
+  std::fill(agree_.begin(), agree_.end(), std::uint8_t{0});
+  pair_.resize(static_cast<std::size_t>(w));
+  counts_.resize(static_cast<std::size_t>(w));
+  const auto agree_row_of = [&](int v) {
+    return agree_.data() + static_cast<std::ptrdiff_t>(v - first + reach) * pw + reach;
+  };
+  for (int j = 0; j <= n; ++j) {
+    const int dy = j * step;
+    const std::uint16_t tol = tolerance_[static_cast<std::size_t>(j)];
+    // Rows a whose pair end b = a + dy is an output row and inside the frame.
+    for (int v = std::max(first, row_begin - dy); v + dy < h; ++v) {
+      const std::uint16_t* a = row_of(v);
+      const std::uint16_t* b_row = row_of(v + dy);
+      std::uint8_t* at_a = agree_row_of(v);
+      std::uint8_t* at_b_row = agree_row_of(v + dy);
+      for (int i = j == 0 ? 1 : -n; i <= n; ++i) {
+        const int dx = i * step;
+        compare_row(a, b_row + dx, tol, pair_.data(), at_a, w);
+        add_row(pair_.data(), at_b_row + dx, w);
+      }
+    }
+  }
+
+  for (int v = row_begin; v < h; ++v) {
+    const std::uint16_t* __restrict p = row_of(v);
+    std::uint16_t* __restrict samples = counts_.data();
+    std::memset(samples, 0, sizeof(std::uint16_t) * w);
+    for (int j = -n; j <= n; ++j) {
+      const std::uint8_t* __restrict vr = valid_row_of(v + j * step);
+      for (int u = 0; u < w; ++u) samples[u] = static_cast<std::uint16_t>(samples[u] + vr[u]);
+    }
+    share_row(p, agree_row_of(v), samples, conf.ptr<std::uint8_t>(v), w);
+  }
+}
+
+void DisparityConfidence::compute_per_sample(const cv::Mat& disp, int row_begin,
+                                             const SupportWindow& win, cv::Mat& conf) {
+  const int w = disp.cols, h = disp.rows;
+  const int step = win.step_px, n = win.radius_px / step;
+  const int reach = n * step;
+  const int first = std::max(row_begin - reach, 0);
+  const int pw = w + 2 * reach;
+  const int prows = (h - first) + 2 * reach;
+  padded_.reserve(static_cast<std::size_t>(pw) * static_cast<std::size_t>(h + 2 * reach));
   padded_.resize(static_cast<std::size_t>(pw) * static_cast<std::size_t>(prows));
   counts_.resize(static_cast<std::size_t>(w));
   std::fill(padded_.begin(), padded_.end(), kOutsideWord);
@@ -41,22 +204,16 @@ void DisparityConfidence::compute(const cv::Mat& disp, int row_begin, const Supp
     std::uint16_t* dst = padded_.data() + static_cast<std::ptrdiff_t>(v - first + reach) * pw;
     std::memcpy(dst + reach, disp.ptr<std::uint16_t>(v), sizeof(std::uint16_t) * w);
   }
-
   for (int v = row_begin; v < h; ++v) {
     const std::uint16_t* __restrict p =
         padded_.data() + static_cast<std::ptrdiff_t>(v - first + reach) * pw + reach;
     // One 16-bit counter per column: the agreeing samples in the low byte, the valid samples in
-    // the high byte (at most 225 each), so that the loop streams one accumulator.
+    // the high byte (at most 225 each).
     std::uint16_t* __restrict acc = counts_.data();
     std::memset(acc, 0, sizeof(std::uint16_t) * w);
     for (int j = -n; j <= n; ++j) {
       const std::uint16_t* row = p + static_cast<std::ptrdiff_t>(j * step) * pw;
-      // The tolerance of this row of samples: wider by the expected change of a surface's
-      // disparity over |j step| rows.
-      const auto tol = static_cast<std::uint16_t>(
-          std::min(win.tolerance_words +
-                       static_cast<int>(std::lround(std::abs(j * step) * win.row_slope_words)),
-                   0x7FFF));
+      const std::uint16_t tol = tolerance_[static_cast<std::size_t>(std::abs(j))];
       for (int i = -n; i <= n; ++i) {
         const std::uint16_t* __restrict q = row + i * step;
         for (int u = 0; u < w; ++u) {
@@ -71,10 +228,8 @@ void DisparityConfidence::compute(const cv::Mat& disp, int row_begin, const Supp
     std::uint8_t* __restrict out = conf.ptr<std::uint8_t>(v);
     for (int u = 0; u < w; ++u) {
       const std::uint16_t x = p[u];
-      const int support = acc[u] & 0xFF, samples = std::max(acc[u] >> 8, kMinSupportSamples);
-      const float share = static_cast<float>(support) / static_cast<float>(samples);
       const bool valid = x != 0 && x != kOutsideWord;
-      out[u] = valid ? static_cast<std::uint8_t>(255.0f * share + 0.5f) : 0;
+      out[u] = valid ? share_byte(acc[u] & 0xFF, acc[u] >> 8) : 0;
     }
   }
 }

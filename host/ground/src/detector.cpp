@@ -96,6 +96,8 @@ std::optional<ConfigIssue> GroundConfig::validate() const {
   c.range("obstacle.invalid_block_fraction", obstacle.invalid_block_fraction, 0, 1, true, false);
   c.closed("obstacle.left_border_margin_px", obstacle.left_border_margin_px, -1, 256);
   c.closed("obstacle.speckle_radius_px", obstacle.speckle_radius_px, 0, 16);
+  c.closed("obstacle.min_obstacle_size_m", obstacle.min_obstacle_size_m, 0, 10);
+  c.closed("obstacle.min_dropoff_size_m", obstacle.min_dropoff_size_m, 0, 10);
   c.closed("obstacle.support_radius_px", obstacle.support_radius_px, 0, 16);
   // At most 15 x 15 samples (DisparityConfidence counts in 8 bits of 255); not used when off.
   if (obstacle.support_radius_px > 0) {
@@ -192,6 +194,21 @@ GroundDetector::GroundDetector(const CameraGeometry& geometry, const GroundConfi
         static_cast<int>(std::ceil(1.5 * (2 * roll_config_.band_px / nominal_.a + 1)));
   }
   rotated_.create(geometry.height, geometry.width, CV_16UC1);
+  rotated_.setTo(cv::Scalar(kOutsideWord));
+  // Rows of a rotation that are read: the obstacle map's (from map_top_; the confidence's window
+  // reaches support_radius_px above it), the search region's and, before a second roll pass,
+  // the roll estimate's (its scan and mode rows).
+  const auto rows_of = [&](double fraction) {
+    return std::clamp(static_cast<int>(std::lround(fraction * geometry.height)), 0,
+                      geometry.height);
+  };
+  rotate_top_ =
+      std::clamp(std::min(region_top_, map_top_ - std::max(config_.obstacle.support_radius_px, 0)),
+                 0, geometry.height);
+  first_rotate_top_ = !roll_config_.second_pass
+                          ? rotate_top_
+                          : std::min({rotate_top_, rows_of(roll_config_.scan_top_fraction),
+                                      rows_of(roll_config_.mode_top_fraction)});
   prev_labels_.create(geometry.height, geometry.width, CV_8UC1);
   work_ = &rotated_;
 }
@@ -227,7 +244,8 @@ const GroundResult& GroundDetector::process(const cv::Mat& disparity, ObstacleMa
       const double spread =
           std::abs(std::tan(roll_result_.roll_rad)) * nominal_.a * geometry_.width;
       if (spread > config_.roll.threshold_px) {
-        rotate_disparity(disparity, rotated_, roll_result_.roll_rad, geometry_.cx, geometry_.cy);
+        rotate_disparity(disparity, rotated_, roll_result_.roll_rad, geometry_.cx, geometry_.cy,
+                         first_rotate_top_);
         work_ = &rotated_;
         applied = roll_result_.roll_rad;
         r.rotated = true;
@@ -242,7 +260,7 @@ const GroundResult& GroundDetector::process(const cv::Mat& disparity, ObstacleMa
               std::abs(roll_result2_.roll_rad) < config_.roll.max_deg * kDeg) {
             applied += roll_result2_.roll_rad;
             r.roll_deg = applied / kDeg;
-            rotate_disparity(disparity, rotated_, applied, geometry_.cx, geometry_.cy);
+            rotate_disparity(disparity, rotated_, applied, geometry_.cx, geometry_.cy, rotate_top_);
           }
         }
       }

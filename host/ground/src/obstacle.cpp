@@ -64,9 +64,13 @@ void ObstacleMapper::remove_speckles(ObstacleMap& map, int region_top, int r) {
   const int w = geometry_.width, h = geometry_.height, rows = h - region_top;
   if (rows <= 0) return;
   const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(rows);
-  hazard_.resize(n);  // no-op after the first frame
-  row_run_.resize(n);
-  eroded_.resize(n);
+  // Room for the whole frame, so that a first row that moves (the far region follows the fitted
+  // plane) never grows the buffers: no allocation after the first frame.
+  const std::size_t most = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+  for (auto* buffer : {&hazard_, &row_run_, &eroded_}) {
+    buffer->reserve(most);
+    buffer->resize(n);
+  }
   pad_.resize(static_cast<std::size_t>(w + 2 * r));
   constexpr auto kObs = static_cast<std::uint8_t>(Label::kObstacle);
   constexpr auto kDrop = static_cast<std::uint8_t>(Label::kDropOff);
@@ -88,6 +92,111 @@ void ObstacleMapper::remove_speckles(ObstacleMap& map, int region_top, int r) {
     std::uint8_t* __restrict l = map.labels.ptr<std::uint8_t>(region_top + v);
     const std::uint8_t* __restrict o = row_run_.data() + static_cast<std::ptrdiff_t>(v) * w;
     for (int u = 0; u < w; ++u) l[u] = (is_hazard(l[u]) & (o[u] ^ 1)) ? kUnk : l[u];
+  }
+}
+
+void ObstacleMapper::remove_small_hazards(const cv::Mat& disp, ObstacleMap& map, int region_top,
+                                          double min_obstacle_m, double min_dropoff_m) {
+  const int w = geometry_.width, h = geometry_.height, rows = h - region_top;
+  if (rows <= 0) return;
+  // Fixed capacity, reserved on the first frame of a size: a row of a map holds a few hazard runs
+  // (an obstacle, some error patches); beyond the capacity the remaining rows are left unfiltered
+  // (their hazards stay: the filter only ever removes).
+  const std::size_t capacity =
+      static_cast<std::size_t>(rows) * static_cast<std::size_t>(std::max(16, w / 16));
+  if (runs_.size() < capacity) {
+    // Sized for every row (the far region's first row moves from frame to frame): once.
+    const std::size_t most =
+        static_cast<std::size_t>(h) * static_cast<std::size_t>(std::max(16, w / 16));
+    runs_.reserve(most);
+    extents_.reserve(most);
+    runs_.resize(capacity);
+    extents_.resize(capacity);
+  }
+  row_first_run_.reserve(static_cast<std::size_t>(h) + 1);
+  row_first_run_.resize(static_cast<std::size_t>(rows) + 1);  // no-op after the first frame
+  constexpr auto kObs = static_cast<std::uint8_t>(Label::kObstacle);
+  constexpr auto kDrop = static_cast<std::uint8_t>(Label::kDropOff);
+  constexpr auto kGnd = static_cast<std::uint8_t>(Label::kGround);
+  const auto find = [this](int i) {
+    int root = i;
+    while (runs_[static_cast<std::size_t>(root)].parent != root)
+      root = runs_[static_cast<std::size_t>(root)].parent;
+    while (runs_[static_cast<std::size_t>(i)].parent != root) {  // path compression
+      const int next = runs_[static_cast<std::size_t>(i)].parent;
+      runs_[static_cast<std::size_t>(i)].parent = root;
+      i = next;
+    }
+    return root;
+  };
+  // Runs of one hazard class per row, each joined with the 8-connected runs of the row above.
+  int n = 0, rows_done = 0;
+  for (int r = 0; r < rows; ++r) {
+    const std::uint8_t* l = map.labels.ptr<std::uint8_t>(region_top + r);
+    const int first = n;
+    row_first_run_[static_cast<std::size_t>(r)] = first;
+    bool full = false;
+    for (int u = 0; u < w;) {
+      const std::uint8_t label = l[u];
+      if (label != kObs && label != kDrop) {
+        ++u;
+        continue;
+      }
+      const int u0 = u;
+      while (u < w && l[u] == label) ++u;
+      if (static_cast<std::size_t>(n) == capacity) {
+        full = true;
+        break;
+      }
+      runs_[static_cast<std::size_t>(n)] = {r, u0, u, n, label};
+      ++n;
+    }
+    if (full) {
+      n = first;  // this row is left unfiltered, like the ones below it
+      break;
+    }
+    rows_done = r + 1;
+    if (r == 0) continue;
+    int above = row_first_run_[static_cast<std::size_t>(r) - 1];
+    for (int i = first; i < n; ++i) {
+      const HazardRun& cur = runs_[static_cast<std::size_t>(i)];
+      while (above < first && runs_[static_cast<std::size_t>(above)].u1 < cur.u0) ++above;
+      for (int j = above; j < first && runs_[static_cast<std::size_t>(j)].u0 <= cur.u1; ++j) {
+        if (runs_[static_cast<std::size_t>(j)].label != cur.label) continue;
+        const int a = find(i), b = find(j);
+        if (a != b) runs_[static_cast<std::size_t>(std::max(a, b))].parent = std::min(a, b);
+      }
+    }
+  }
+  row_first_run_[static_cast<std::size_t>(rows_done)] = n;
+  // Each component's bounding box and mean disparity, at its root.
+  for (int i = 0; i < n; ++i) {
+    HazardRun& run = runs_[static_cast<std::size_t>(i)];
+    run.parent = find(i);
+    HazardExtent& e = extents_[static_cast<std::size_t>(run.parent)];
+    if (run.parent == i) e = {run.u0, run.u1, run.row, run.row, 0, 0, 0};
+    e.u0 = std::min(e.u0, run.u0), e.u1 = std::max(e.u1, run.u1);
+    e.v0 = std::min(e.v0, run.row), e.v1 = std::max(e.v1, run.row);
+    const std::uint16_t* p = disp.ptr<std::uint16_t>(region_top + run.row);
+    for (int u = run.u0; u < run.u1; ++u) {
+      const std::uint16_t x = p[u];
+      const bool valid = x != 0 && x != kOutsideWord;
+      e.word_sum += valid ? x : 0;
+      e.valid += valid ? 1 : 0;
+      e.invalid += x == 0 ? 1 : 0;
+    }
+  }
+  // A component's size in metres at its depth: span x Z / f = span x 8 B / (mean word).
+  const double b8 = 8.0 * geometry_.baseline_m;
+  for (int i = 0; i < n; ++i) {
+    const HazardRun& run = runs_[static_cast<std::size_t>(i)];
+    const HazardExtent& e = extents_[static_cast<std::size_t>(run.parent)];
+    if (e.invalid > 0 || e.valid == 0) continue;  // the near-field invalid-block rule decided it
+    const double span = std::max(e.u1 - e.u0, e.v1 - e.v0 + 1);
+    const double size_m = span * b8 * e.valid / static_cast<double>(e.word_sum);
+    if (size_m >= (run.label == kObs ? min_obstacle_m : min_dropoff_m)) continue;
+    std::uint8_t* l = map.labels.ptr<std::uint8_t>(region_top + run.row);
+    std::memset(l + run.u0, kGnd, static_cast<std::size_t>(run.u1 - run.u0));
   }
 }
 
@@ -275,6 +384,9 @@ void ObstacleMapper::build(const cv::Mat& disp, int region_top, const GroundLine
     }
   }
   if (cfg.speckle_radius_px > 0) remove_speckles(map, region_top, cfg.speckle_radius_px);
+  if (cfg.min_obstacle_size_m > 0 || cfg.min_dropoff_size_m > 0) {
+    remove_small_hazards(disp, map, region_top, cfg.min_obstacle_size_m, cfg.min_dropoff_size_m);
+  }
 
   if (cfg.depth) {
     map.depth_m.create(h, w, CV_32FC1);

@@ -2,6 +2,7 @@
 #include "glasses/ground/roll.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 
@@ -16,9 +17,21 @@ constexpr double kFix = 65536.0;
 inline std::int32_t to_fix(double x) {
   return static_cast<std::int32_t>(std::lround(x * kFix));
 }
+
+/// One row of the iso-disparity band: for the pixels with w - lo in [0, span], sum[u] += v and
+/// ++count[u]; branch-free, so that the loop vectorises.
+void band_row(const std::uint16_t* __restrict p, int v, int lo, unsigned span,
+              std::int32_t* __restrict sum, std::int32_t* __restrict count, int w) {
+  for (int u = 0; u < w; ++u) {
+    const std::int32_t in = static_cast<unsigned>(p[u] - lo) <= span ? 1 : 0;
+    sum[u] += v & -in;
+    count[u] += in;
+  }
+}
 }  // namespace
 
-void rotate_disparity(const cv::Mat& src, cv::Mat& dst, double angle_rad, double cx, double cy) {
+void rotate_disparity(const cv::Mat& src, cv::Mat& dst, double angle_rad, double cx, double cy,
+                      int row_begin) {
   if (src.type() != CV_16UC1 || dst.type() != CV_16UC1 || src.size() != dst.size() ||
       src.data == dst.data) {
     throw Error("rotate_disparity: need distinct CV_16UC1 frames of the same size");
@@ -26,17 +39,49 @@ void rotate_disparity(const cv::Mat& src, cv::Mat& dst, double angle_rad, double
   const double c = std::cos(angle_rad), s = std::sin(angle_rad);
   const int w = src.cols, h = src.rows;
   const std::int32_t dx_u = to_fix(c), dy_u = to_fix(s);
+  const auto* base = src.ptr<std::uint16_t>(0);
+  const auto stride = static_cast<std::ptrdiff_t>(src.step1());
   // Source x = cx + c (u - cx) - s (v - cy), y = cy + s (u - cx) + c (v - cy); +0.5 for rounding.
-  for (int v = 0; v < h; ++v) {
-    std::int32_t x = to_fix(cx + c * (0 - cx) - s * (v - cy) + 0.5);
-    std::int32_t y = to_fix(cy + s * (0 - cx) + c * (v - cy) + 0.5);
-    std::uint16_t* out = dst.ptr<std::uint16_t>(v);
-    for (int u = 0; u < w; ++u, x += dx_u, y += dy_u) {
-      const int sx = x >> 16, sy = y >> 16;  // arithmetic shift = floor
-      out[u] = (static_cast<unsigned>(sx) < static_cast<unsigned>(w) &&
-                static_cast<unsigned>(sy) < static_cast<unsigned>(h))
-                   ? src.ptr<std::uint16_t>(sy)[sx]
-                   : kOutsideWord;
+  // Along a row x and y are linear in u (exact integer steps), so the columns whose source lies
+  // inside the frame are one interval, found from both ends; those are copied without bounds
+  // checks, in tiles of kTile x kTile pixels so that the source pixels a tile reads (a rotated
+  // square) stay in the cache (row by row, a rotated row crosses a hundred source rows).
+  constexpr int kTile = 64;
+  std::array<std::int32_t, kTile> x0{}, y0{};
+  std::array<int, kTile> begin{}, end{};
+  for (int band = std::clamp(row_begin, 0, h); band < h; band += kTile) {
+    const int rows = std::min(kTile, h - band);
+    for (int k = 0; k < rows; ++k) {
+      const int v = band + k;
+      const std::int32_t x = to_fix(cx + c * (0 - cx) - s * (v - cy) + 0.5);
+      const std::int32_t y = to_fix(cy + s * (0 - cx) + c * (v - cy) + 0.5);
+      const auto inside = [&](int u) {
+        const int sx = (x + u * dx_u) >> 16, sy = (y + u * dy_u) >> 16;  // arithmetic: floor
+        return static_cast<unsigned>(sx) < static_cast<unsigned>(w) &&
+               static_cast<unsigned>(sy) < static_cast<unsigned>(h);
+      };
+      int u0 = 0;
+      while (u0 < w && !inside(u0)) ++u0;
+      int u1 = w;
+      while (u1 > u0 && !inside(u1 - 1)) --u1;
+      std::uint16_t* out = dst.ptr<std::uint16_t>(v);
+      std::fill(out, out + u0, kOutsideWord);
+      std::fill(out + u1, out + w, kOutsideWord);
+      x0[static_cast<std::size_t>(k)] = x;
+      y0[static_cast<std::size_t>(k)] = y;
+      begin[static_cast<std::size_t>(k)] = u0;
+      end[static_cast<std::size_t>(k)] = u1;
+    }
+    for (int tile = 0; tile < w; tile += kTile) {
+      for (int k = 0; k < rows; ++k) {
+        const auto i = static_cast<std::size_t>(k);
+        const int u0 = std::max(begin[i], tile), u1 = std::min(end[i], tile + kTile);
+        std::uint16_t* out = dst.ptr<std::uint16_t>(band + k);
+        std::int32_t x = x0[i] + u0 * dx_u, y = y0[i] + u0 * dy_u;
+        for (int u = u0; u < u1; ++u, x += dx_u, y += dy_u) {
+          out[u] = base[static_cast<std::ptrdiff_t>(y >> 16) * stride + (x >> 16)];
+        }
+      }
     }
   }
 }
@@ -66,6 +111,8 @@ void RollEstimator::estimate(const cv::Mat& disp, const cv::Mat& prev_labels, do
     // Previous ground pixels, mapped from the previous compensated frame (every second pixel).
     const double c = std::cos(-prev_roll), s = std::sin(-prev_roll);
     const double ox = cx_, oy = cy_;
+    // The vote is branch-free: ground or not is data, not a pattern the branch predictor learns.
+    const auto ground = static_cast<std::uint8_t>(Label::kGround);
     for (int v = mode_top; v < mode_bottom; v += 2) {
       const std::uint16_t* p = disp.ptr<std::uint16_t>(v);
       for (int u = 0; u < width_; u += 2) {
@@ -73,13 +120,12 @@ void RollEstimator::estimate(const cv::Mat& disp, const cv::Mat& prev_labels, do
         if (w - 1u >= limit) continue;
         const int lu = static_cast<int>(std::floor(ox + c * (u - ox) - s * (v - oy) + 0.5));
         const int lv = static_cast<int>(std::floor(oy + s * (u - ox) + c * (v - oy) + 0.5));
-        if (static_cast<unsigned>(lu) >= static_cast<unsigned>(width_) ||
-            static_cast<unsigned>(lv) >= static_cast<unsigned>(height_))
-          continue;
-        if (prev_labels.ptr<std::uint8_t>(lv)[lu] != static_cast<std::uint8_t>(Label::kGround))
-          continue;
-        ++hist_[w];
-        ++votes;
+        const bool inside = static_cast<unsigned>(lu) < static_cast<unsigned>(width_) &&
+                            static_cast<unsigned>(lv) < static_cast<unsigned>(height_);
+        const bool vote =
+            prev_labels.ptr<std::uint8_t>(inside ? lv : 0)[inside ? lu : 0] == ground && inside;
+        hist_[vote ? w : 0] += vote ? 1u : 0u;
+        votes += vote ? 1 : 0;
       }
     }
     out.mode_from_previous = votes >= cfg.min_mode_pixels / 4;  // a quarter of the pixels sampled
@@ -125,12 +171,7 @@ void RollEstimator::estimate(const cv::Mat& disp, const cv::Mat& prev_labels, do
   const int scan_top =
       std::clamp(static_cast<int>(std::lround(cfg.scan_top_fraction * height_)), 0, height_);
   for (int v = scan_top; v < height_; ++v) {
-    const std::uint16_t* p = disp.ptr<std::uint16_t>(v);
-    for (int u = 0; u < width_; ++u) {
-      const bool in = static_cast<unsigned>(p[u] - lo) <= span;
-      col_sum_[u] += in ? v : 0;
-      col_count_[u] += in;
-    }
+    band_row(disp.ptr<std::uint16_t>(v), v, lo, span, col_sum_.data(), col_count_.data(), width_);
   }
   points_.clear();
   const int max_count = cfg.max_column_count > 0 ? cfg.max_column_count : height_;

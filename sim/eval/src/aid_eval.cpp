@@ -997,6 +997,17 @@ nlohmann::ordered_json counts_json(const EvalCounts& c) {
                  {"with_truth", spoken.size()},
                  {"repeats", repeats},
                  {"noise_repeats", noise}};
+  // Each distance message: when, the aid's (filtered) distance, the spoken value and the truth.
+  nlohmann::ordered_json messages = nlohmann::ordered_json::array();
+  for (const SpeechSample& m : c.speech) {
+    messages.push_back({{"t_s", m.t_s},
+                        {"measured_m", m.measured_m},
+                        {"spoken_m", m.spoken_m},
+                        {"truth_m", m.truth_m ? jnum(*m.truth_m) : nlohmann::ordered_json()},
+                        {"within_rounding", m.within_rounding},
+                        {"repeat", m.repeat}});
+  }
+  j["speech"]["messages_detail"] = messages;
   j["disparity"] = {
       {"bad1", c.disparity_truth > 0 ? jnum(static_cast<double>(c.disparity_bad1) /
                                             static_cast<double>(c.disparity_truth))

@@ -40,6 +40,9 @@ void count_regions(const FeedbackConfig& config, const ground::ObstacleMap& map,
 /// Horizontal distances, in metres along the ground from the point below the camera (the wearer's
 /// feet), of the centre region's hazard pixels with depth: pixel (u, v) at depth Z is the point
 /// X = (u - cx) Z / f, Y = (v - cy) Z / f of map.camera, at hypot(X, Z cos(tilt) - Y sin(tilt)).
+/// A drop-off pixel counts at the depth where its ray crosses the ground plane (map.camera.height_m
+/// below the camera; the edge for the nearest of them), when that is nearer than its own depth
+/// (the lower surface beyond the edge).
 /// Clears `out` first; with the centre region's pixel count reserved it does not allocate.
 /// Returns false (out empty) when the map has no depth or no camera (map.camera.focal_px <= 0).
 bool centre_hazard_distances(const FeedbackConfig& config, const ground::ObstacleMap& map,

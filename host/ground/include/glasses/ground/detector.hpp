@@ -107,7 +107,9 @@ class GroundDetector {
 
   const GroundResult& result() const { return result_; }
   /// The frame the ground was detected in (the input or its rotation).
-  /// Points to the caller's frame when it was not rotated: valid until that frame changes.
+  /// Points to the caller's frame when it was not rotated: valid until that frame changes. A
+  /// rotation holds only the rows the stages read, from the obstacle map's first row less the
+  /// confidence window's radius (rows above hold kOutsideWord or an earlier rotation).
   const cv::Mat& compensated() const { return *work_; }
   /// Inlier threshold of the ground line in pixels of disparity.
   double ground_threshold_px() const { return ground_ransac_.threshold; }
@@ -131,6 +133,8 @@ class GroundDetector {
   int max_word_;
   int region_top_;
   int map_top_;
+  int rotate_top_ = 0;        // first row of the rotated frame any stage reads
+  int first_rotate_top_ = 0;  // and with the second roll pass reading the first rotation too
   int cell_radius_bins_;
   GroundLine nominal_;
   Rng rng_;

@@ -35,6 +35,22 @@ struct ObstacleConfig {
   /// (2r+1) x (2r+1) square; hazard pixels it removes (isolated stereo errors, blobs thinner than
   /// 2r+1 pixels) become kUnknown. 0: off.
   int speckle_radius_px = 2;
+  /// Size filter (docs/ground.md, "Obstacle map"): after the speckle filter, each 8-connected
+  /// component of one hazard class (kObstacle or kDropOff) is measured in metres at its depth
+  /// (Z = f B / its mean disparity): width = columns spanned x Z / f, extent = rows spanned x
+  /// Z / f. An obstacle component whose larger dimension is below min_obstacle_size_m, or a
+  /// drop-off component below min_dropoff_size_m, is not a hazard the disparity can show: the
+  /// stereo's coherent error patches on a weak, noisy texture (about +-1 px over a patch of the
+  /// matching window's size) are 4-10 cm across, those below the ground (where the engines'
+  /// mismatches fall) up to about 0.25 m. Such a component becomes kGround: a patch of the ground
+  /// seen with a stereo error, not an unseen area (kUnknown would count towards the region's
+  /// "cannot see" share on every noisy floor). A thin pole passes by its extent, a low box or a
+  /// kerb by its width. Components holding invalid pixels (the near-field invalid-block rule) are
+  /// kept. 0: off (both 0, the default for now: the filter is skipped). Measured setting: 0.15 and
+  /// 0.20 (docs/ground.md; not the default yet: it costs one frame of a head-height bar in
+  /// SimEvaluate.HangingBarAtHeadHeightIsDetected, 5 of 6, and the full sweep is to be re-run).
+  double min_obstacle_size_m = 0;
+  double min_dropoff_size_m = 0;
   /// Confidence (docs/ground.md, "Confidence"): a valid pixel is trusted when at least
   /// min_support of the valid samples of its support window (every support_step_px pixels within
   /// support_radius_px; at least kMinSupportSamples counted) are within support_tolerance_px of
@@ -75,6 +91,21 @@ class ObstacleMapper {
 
  private:
   void remove_speckles(ObstacleMap& map, int region_top, int radius);
+  void remove_small_hazards(const cv::Mat& disparity, ObstacleMap& map, int region_top,
+                            double min_obstacle_m, double min_dropoff_m);
+
+  /// A run of one hazard class in one row: the unit of the size filter's union-find.
+  struct HazardRun {
+    int row = 0, u0 = 0, u1 = 0;  ///< columns [u0, u1)
+    int parent = 0;               ///< union-find parent (a run index)
+    std::uint8_t label = 0;
+  };
+  /// Per component root: its bounding box and disparity sum.
+  struct HazardExtent {
+    int u0 = 0, u1 = 0, v0 = 0, v1 = 0;
+    std::int64_t word_sum = 0;
+    int valid = 0, invalid = 0;
+  };
 
   CameraGeometry geometry_;
   std::vector<float> depth_lut_;
@@ -85,6 +116,9 @@ class ObstacleMapper {
   std::vector<std::uint8_t> block_obstacle_;
   std::vector<std::uint8_t> hazard_, row_run_, eroded_;  // speckle filter buffers (w * h)
   std::vector<std::uint8_t> pad_;                        // and one padded row
+  std::vector<HazardRun> runs_;        // size filter: the runs of a frame (fixed capacity)
+  std::vector<HazardExtent> extents_;  // and the extent of each run's component (at its root)
+  std::vector<int> row_first_run_;     // first run index of each row (+1 sentinel)
   int near_top_ = 0;
 };
 

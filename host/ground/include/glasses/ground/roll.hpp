@@ -13,8 +13,10 @@ namespace glasses::ground {
 /// Nearest-neighbour rotation of a CV_16UC1 disparity frame about (cx, cy), integer-exact (16.16
 /// fixed point): dst(u, v) = src(R(angle) * ((u, v) - c) + c), kOutsideWord where the source pixel
 /// falls outside. The disparity of a pixel is unchanged by a rotation about the optical axis.
-/// dst must already be a CV_16UC1 matrix of the same size (never reallocated here).
-void rotate_disparity(const cv::Mat& src, cv::Mat& dst, double angle_rad, double cx, double cy);
+/// dst must already be a CV_16UC1 matrix of the same size (never reallocated here). Only rows
+/// >= row_begin of dst are written (the rows a caller reads; rows above are left as they are).
+void rotate_disparity(const cv::Mat& src, cv::Mat& dst, double angle_rad, double cx, double cy,
+                      int row_begin = 0);
 
 struct RollConfig {
   bool enabled = true;
@@ -66,8 +68,8 @@ class RollEstimator {
   int width_, height_, max_word_;
   double cx_, cy_;
   std::vector<std::uint32_t> hist_;
-  std::vector<std::int64_t> col_sum_;
-  std::vector<int> col_count_;
+  std::vector<std::int32_t> col_sum_;  // sums of rows (< height^2 / 2)
+  std::vector<std::int32_t> col_count_;
   std::vector<WeightedPoint> points_;
   RobustEstimator<LineModel> estimator_;
 };
