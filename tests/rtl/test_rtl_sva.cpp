@@ -47,12 +47,17 @@ SvaRun run_frame_breaking(const std::string& build, Breakage breakage, Fault fau
   c.width = w;
   c.height = h;
   c.disparities = b.disparities;
-  c.census = b.census_w == 5 ? stereo::CensusWindow::k5x5 : stereo::CensusWindow::k9x7;
+  c.census = b.census_w == 5                        ? stereo::CensusWindow::k5x5
+             : (b.census_h == 7 && b.census_w == 7) ? stereo::CensusWindow::k7x7
+                                                    : stereo::CensusWindow::k9x7;
+  // Before the capture: a configuration the build refuses throws here, and a throw while stdout
+  // is captured would swallow the test's own failure message.
+  const auto writes = register_writes(b, c);
 
   SvaRun run;
   testing::internal::CaptureStdout();
   dut->reset(4);
-  for (const auto& [addr, value] : register_writes(b, c)) {
+  for (const auto& [addr, value] : writes) {
     DutInputs wr;
     wr.reg_we = true;
     wr.reg_addr = addr;
