@@ -2,7 +2,7 @@
 // Stage "aggregate" (spec section 5): the four SGM paths A (from the left), B (top-left), C (top),
 // E (top-right) in one raster pass, and their sum S, for one group of L = D/F disparities per tick
 // (folding, rtl/README.md "Folding"; F = 1: all D in every tick = step). The previous row of B, C
-// and E lives in one block-RAM memory per path (L x 9 bits per word, F words per pixel), their
+// and E lives in one block-RAM memory per path (L x 8 bits per word, F words per pixel), their
 // minima in one more memory each; path A keeps one pixel in a ring of F slots of L values (the
 // group being worked on is always in slot 0). Every register advances per tick (en_i).
 //   tick t   : costs of token (p, g) arrive; memories read (F > 1: B, C, E one tick earlier)
@@ -20,6 +20,9 @@
 // (a slot counter): path B's predecessor of pixel (x, y) is then in the slot that (x, y) itself
 // overwrites, C's in the next, E's in the one after, so no value is overwritten before it is read
 // however late (in ticks) the pixel before writes back.
+// Path values are stereo_pkg::LW = 8 bits (P2 <= 255 - NB, clamped by stereo_top's P2 register;
+// spec section 5), sums SW = 10; the overflow check (end of the file) tests each value before it
+// is truncated to 8 bits.
 module stereo_aggregate
 #(
   parameter int MAX_W = 1280,
@@ -138,34 +141,65 @@ module stereo_aggregate
     .clk_i, .en_i, .d_i({slot2_q, grp2_q}), .q_o({slot_tm, grp_tm})
   );
 
+  // Block RAM packing (rtl/README.md, "Path value width"): with F > 1 the rows are MAX_W + 1 slots
+  // of F words. When MAX_W * F is a multiple of 256 (640 x 4 = 2560, 640 x 2 = 1280, the Verilated
+  // 1280 x F), slots 0 .. MAX_W - 1 fill whole block-RAM banks and the last slot's F words would
+  // take a bank of their own (2564 words: 2048 + 516, the 516 in 1K-deep primitives), so the block
+  // RAM holds MAIN = MAX_W * F words and the last slot is F words of registers (selected after the
+  // read register: the same read-first timing).
+  localparam int MAIN = (F > 1 && (MAX_W * F) % 256 == 0) ? MAX_W * F : DEPTH;
   for (genvar r = 0; r < 3; r++) begin : g_path
-    logic [L*LW-1:0] mem [DEPTH];
-    logic [L*LW-1:0] rdata_q;
-    always_ff @(posedge clk_i) begin
-      if (en_i) rdata_q <= mem[raddr[r*MAW +: MAW]];
-    end
-    always_ff @(posedge clk_i) begin
-      if (en_i) mem[waddr] <= lbce_q[r*L*LW +: L*LW];
+    logic [L*LW-1:0] mem [MAIN];
+    logic [L*LW-1:0] rdata;   // the word read in the tick before (read register, or the side's)
+    if (MAIN == DEPTH) begin : g_ram
+      logic [L*LW-1:0] rdata_q;
+      always_ff @(posedge clk_i) begin
+        if (en_i) rdata_q <= mem[raddr[r*MAW +: MAW]];
+      end
+      assign rdata = rdata_q;
+      always_ff @(posedge clk_i) begin
+        if (en_i) mem[waddr] <= lbce_q[r*L*LW +: L*LW];
+      end
+    end else begin : g_ram_side
+      logic [L*LW-1:0] side [F];   // slot MAX_W: words MAIN + g
+      logic [L*LW-1:0] main_q, side_q;
+      logic            side_q_sel;
+      logic [MAW-1:0]  ra;
+      assign ra = raddr[r*MAW +: MAW];
+      always_ff @(posedge clk_i) begin
+        if (en_i) begin
+          main_q     <= mem[ra];
+          side_q     <= side[ra[GW-1:0]];
+          side_q_sel <= ra >= MAW'(MAIN);
+        end
+      end
+      always_ff @(posedge clk_i) begin
+        if (en_i && waddr < MAW'(MAIN)) mem[waddr] <= lbce_q[r*L*LW +: L*LW];
+      end
+      always_ff @(posedge clk_i) begin
+        if (en_i && waddr >= MAW'(MAIN)) side[waddr[GW-1:0]] <= lbce_q[r*L*LW +: L*LW];
+      end
+      assign rdata = side_q_sel ? side_q : main_q;
     end
     if (F == 1) begin : g_direct
-      assign lq[r*L*LW +: L*LW] = rdata_q;
+      assign lq[r*L*LW +: L*LW] = rdata;
       assign lq_lo[r*LW +: LW] = '0;
       assign lq_hi[r*LW +: LW] = '0;
     end else begin : g_ahead
-      // rdata_q is the next token's word (read one tick ahead); its first value is the upper
+      // rdata is the next token's word (read one tick ahead); its first value is the upper
       // neighbour of this token's group. The lower neighbour is the last value of the previous
       // token's word.
       logic [L*LW-1:0] rd2_q;
       logic [LW-1:0]   lo_q;
       always_ff @(posedge clk_i) begin
         if (en_i) begin
-          rd2_q <= rdata_q;
+          rd2_q <= rdata;
           lo_q  <= rd2_q[(L-1)*LW +: LW];
         end
       end
       assign lq[r*L*LW +: L*LW] = rd2_q;
       assign lq_lo[r*LW +: LW] = lo_q;
-      assign lq_hi[r*LW +: LW] = rdata_q[0 +: LW];
+      assign lq_hi[r*LW +: LW] = rdata[0 +: LW];
     end
 
     stereo_min_tree #(.N(L), .W(LW), .REG_EVERY(2)) u_min (
@@ -226,6 +260,7 @@ module stereo_aggregate
   localparam int NSA = (F == 1) ? 1 : F - 1;
   logic [NSA*L*LW-1:0] la_ring;
   logic [L*LW-1:0]     la_d;      // L_A of the token at t+1
+  logic [L*(LW+1)-1:0] la_wide;   // the same before truncation to LW bits (overflow check only)
   for (genvar s = 0; s < NSA - 1; s++) begin : g_arot
     always_ff @(posedge clk_i) begin
       if (en_i) la_ring[s*L*LW +: L*LW] <= la_ring[(s+1)*L*LW +: L*LW];
@@ -255,7 +290,7 @@ module stereo_aggregate
       .prev_i(la_ring[0 +: L*LW]), .lo_i({LW{1'b0}}), .lo_ok_i(1'b0), .hi_i({LW{1'b0}}),
       .hi_ok_i(1'b0),
       .min_i(amin_q), .cost_i(cost_q), .p1_i(cfg_i[C_P1 +: 7]), .p2_i(p2e[0 +: 8]),
-      .inside_i(left_ok), .out_o(la_d)
+      .inside_i(left_ok), .out_o(la_d), .wide_o(la_wide)
     );
   end else begin : g_a_fold
     // F > 1 (rtl/README.md, "Path A's loop"): with q = p-1, P2' = pixel p's P2 and
@@ -273,7 +308,7 @@ module stereo_aggregate
     // its term C(p, g*L + L - 1) + P1 + L(q, g*L + L) (= xb one tick later) is added to the last
     // lane's u at t+1 and, as the tree's input, to lane 0 of the next group's u (so A(p) sees it
     // exactly once).
-    localparam int UW = 9;   // u and the terms: C + P1 + L <= 62 + 127 + 317 < 512
+    localparam int UW = LW + 1;   // u and the terms: C + P1 + L <= 62 + 127 + 255 < 512
     localparam int LA = $clog2(L);
     localparam int KA = (2 * LA - 1) / 4;   // tree levels of A in tick t (0: all in t+1)
     localparam int KC = (LA + 1) / 2;       // tree levels of Cmin in tick t
@@ -397,26 +432,30 @@ module stereo_aggregate
       assign r    = uf - UW'(ma);
       assign c2   = UW'(cost_q[j*CW +: CW]) + UW'(p2e[0 +: 8]);
       assign best = (c2 < r) ? c2 : r;
-      assign la_d[j*LW +: LW] = left_ok ? LW'(best) : LW'(cost_q[j*CW +: CW]);
+      assign la_wide[j*(LW+1) +: LW+1] = left_ok ? (LW+1)'(best) : (LW+1)'(cost_q[j*CW +: CW]);
+      assign la_d[j*LW +: LW] = la_wide[j*(LW+1) +: LW];
     end
   end
 
   logic [3*L*LW-1:0] lbce_d;
+  logic [3*L*(LW+1)-1:0] lbce_wide;   // before truncation to LW bits (overflow check only)
   stereo_sgm_step #(.N(L), .SATURATE(1'b1)) u_step_b (
     .prev_i(lq[0 +: L*LW]), .lo_i(lq_lo[0 +: LW]), .lo_ok_i(!first_q), .hi_i(lq_hi[0 +: LW]),
     .hi_ok_i(!last_q), .min_i(mq[0 +: LW]), .cost_i(cost_q), .p1_i(cfg_i[C_P1 +: 7]),
-    .p2_i(p2e[8 +: 8]), .inside_i(row_ok && left_ok), .out_o(lbce_d[0 +: L*LW])
+    .p2_i(p2e[8 +: 8]), .inside_i(row_ok && left_ok), .out_o(lbce_d[0 +: L*LW]),
+    .wide_o(lbce_wide[0 +: L*(LW+1)])
   );
   stereo_sgm_step #(.N(L), .SATURATE(1'b1)) u_step_c (
     .prev_i(lq[L*LW +: L*LW]), .lo_i(lq_lo[LW +: LW]), .lo_ok_i(!first_q), .hi_i(lq_hi[LW +: LW]),
     .hi_ok_i(!last_q), .min_i(mq[LW +: LW]), .cost_i(cost_q), .p1_i(cfg_i[C_P1 +: 7]),
-    .p2_i(p2e[16 +: 8]), .inside_i(row_ok), .out_o(lbce_d[L*LW +: L*LW])
+    .p2_i(p2e[16 +: 8]), .inside_i(row_ok), .out_o(lbce_d[L*LW +: L*LW]),
+    .wide_o(lbce_wide[L*(LW+1) +: L*(LW+1)])
   );
   stereo_sgm_step #(.N(L), .SATURATE(1'b1)) u_step_e (
     .prev_i(lq[2*L*LW +: L*LW]), .lo_i(lq_lo[2*LW +: LW]), .lo_ok_i(!first_q),
     .hi_i(lq_hi[2*LW +: LW]), .hi_ok_i(!last_q), .min_i(mq[2*LW +: LW]), .cost_i(cost_q),
     .p1_i(cfg_i[C_P1 +: 7]), .p2_i(p2e[24 +: 8]), .inside_i(row_ok && right_ok),
-    .out_o(lbce_d[2*L*LW +: L*LW])
+    .out_o(lbce_d[2*L*LW +: L*LW]), .wide_o(lbce_wide[2*L*(LW+1) +: L*(LW+1)])
   );
 
   always_ff @(posedge clk_i) begin
@@ -442,20 +481,29 @@ module stereo_aggregate
   end
 
 `ifndef SYNTHESIS
-  // No path value exceeds N + P2 (spec section 5: 9 bits suffice). Not in a frame's start step:
-  // what the stages compute then is dropped (and after reset the registers hold no pixel yet).
-  logic [LW-1:0] bound;
-  assign bound = LW'(NB) + LW'(cfg_i[C_P2 +: 8]);
+  // No path value exceeds N + P2 (spec section 5), and none exceeds 255, i.e. the 8-bit value
+  // (LW) is the value: both checked on the value BEFORE its truncation to LW bits (la_wide,
+  // lbce_wide), since a wrapped value would pass "<= bound". With the P2 register's clamp
+  // (P2 <= 255 - NB) the second follows from the first; a P2 above it (planted by
+  // RtlSva.PathValueOverflowFiresWithAnUnclampedP2) breaks it. Not in a frame's start step: what
+  // the stages compute then is dropped (and after reset the registers hold no pixel yet).
+  logic [LW+1:0] bound;
+  assign bound = (LW+2)'(NB) + (LW+2)'(cfg_i[C_P2 +: 8]);
+  function automatic logic fits(logic [LW:0] fv, logic [LW+1:0] fb);
+    fits = ((LW+2)'(fv) <= fb) && !fv[LW];
+  endfunction
   always_ff @(posedge clk_i) begin
     if (en_i && !clr_i && pos_in_frame(pos_q, cfg_i[C_HEIGHT +: (YW-1)])) begin
       for (int d = 0; d < L; d++) begin
-        assert (la_d[d*LW +: LW] <= bound)
-          else $error("path A overflow at d=%0d, pixel (%0d, %0d)", 32'(grp_q) * L + d,
-                      pos_q[YW +: XW], $signed(pos_q[0 +: YW]));
+        assert (fits(la_wide[d*(LW+1) +: LW+1], bound))
+          else $error("path value overflow: path A %0d at d=%0d, pixel (%0d, %0d), bound %0d",
+                      la_wide[d*(LW+1) +: LW+1], 32'(grp_q) * L + d, pos_q[YW +: XW],
+                      $signed(pos_q[0 +: YW]), bound);
         for (int r = 0; r < 3; r++) begin
-          assert (lbce_d[(r*L + d)*LW +: LW] <= bound)
-            else $error("path %0d overflow at d=%0d, pixel (%0d, %0d)", r, 32'(grp_q) * L + d,
-                        pos_q[YW +: XW], $signed(pos_q[0 +: YW]));
+          assert (fits(lbce_wide[(r*L + d)*(LW+1) +: LW+1], bound))
+            else $error("path value overflow: path %0d %0d at d=%0d, pixel (%0d, %0d), bound %0d",
+                        r, lbce_wide[(r*L + d)*(LW+1) +: LW+1], 32'(grp_q) * L + d,
+                        pos_q[YW +: XW], $signed(pos_q[0 +: YW]), bound);
         end
       end
     end

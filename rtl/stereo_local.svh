@@ -54,6 +54,15 @@ function automatic logic [PW-1:0] pos_back(logic [PW-1:0] pb_p, int pb_rows, int
   pos_back = {pb_p[PW-1], rx, ry};
 endfunction
 
+// Position of the pixel after p in raster order (p's column < width).
+function automatic logic [PW-1:0] pos_next(logic [PW-1:0] pn_p, logic [XW-1:0] pn_width);
+  if ({1'b0, pn_p[YW +: XW]} + (XW+1)'(1) == {1'b0, pn_width}) begin
+    pos_next = {pn_p[PW-1], XW'(0), pn_p[0 +: YW] + YW'(1)};
+  end else begin
+    pos_next = {pn_p[PW-1], pn_p[YW +: XW] + XW'(1), pn_p[0 +: YW]};
+  end
+endfunction
+
 // Pixel p lies inside the W x H frame.
 function automatic logic pos_in_frame(logic [PW-1:0] pf_p, logic [YW-2:0] pf_height);
   pos_in_frame = pf_p[PW-1] && !pf_p[YW-1] && (pf_p[YW-2:0] < pf_height);

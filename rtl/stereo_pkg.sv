@@ -37,7 +37,7 @@ package stereo_pkg;
 
   // Register fields: widths (from bit 0 unless a _LSB/_BIT is given) and bit positions.
   localparam int P1W = 7;               // P1[6:0]
-  localparam int P2W = 8;               // P2[7:0]
+  localparam int P2W = 8;               // P2[7:0], a write above 255 - N stores 255 - N
   localparam int EDGEW = 8;             // EDGE[7:0]
   localparam int UNIQW = 7;             // UNIQ[6:0]
   localparam int LR_TOLW = 3;           // LR[2:0] tolerance T
@@ -91,10 +91,12 @@ package stereo_pkg;
   localparam int C_RECT_K = C_RECT_S + RECT_SW;
   localparam int CFGW = C_RECT_K + RECT_KW;
 
-  // Bit widths of the costs (spec section 5).
+  // Bit widths of the costs (spec section 5). Path values fit 8 bits exactly because P2 <= 255 - N
+  // (N = the census code length, 62 for 9x7): L <= N + P2 <= 255; the P2 register clamps a larger
+  // write to 255 - N (stereo_top), so no configuration the design can hold overflows them.
   localparam int CW = 6;   // C in 0..62
-  localparam int LW = 9;   // path value in 0..317
-  localparam int SW = 11;  // aggregated sum in 0..1268
+  localparam int LW = 8;   // path value in 0..255
+  localparam int SW = 10;  // aggregated sum in 0..1020 (4 x 255)
   localparam int WW = 10;  // output word 0..1016 (upper bits of the 16-bit word are 0)
 
 endpackage

@@ -44,6 +44,11 @@ module stereo_rectify
   input  logic [stereo_pkg::XW-1:0]  xs_i,
   input  logic [stereo_pkg::YW-1:0]  ys_i,     // signed raw row
   input  logic [$clog2(RROWS)-1:0]   slot_i,   // ring slot of raw row ys_i
+  input  logic                       start_i,  // the step is a frame's first (ys_i = 0)
+  input  logic [stereo_pkg::YW-1:0]  yr_i,     // raw row of the step if it is not a start step
+  input  logic                       nrow_i,   // the next step's raw row is ys_i + 1
+  input  logic [5:0]                 start_lag_i, // a start step: the new frame's K
+  input  logic [2:0]                 start_gs_i,  // and grid shift
   // node table writes (register interface; not gated by the step)
   input  logic                       tw_i,
   input  logic                       tw_cam_i, // 0 left, 1 right
@@ -98,29 +103,58 @@ module stereo_rectify
   assign tw_ok = tw_i && tw_n_i < 12'(NXM) && tw_j_i < 12'(NYM);
 
   // ---- step t: positions ----
-  logic signed [YW-1:0] yo, yn;   // output row of the step, and the row whose A values it makes
-  assign yo = $signed(ys_i) - $signed(YW'(lag));
-  assign yn = yo + YW'(1);
-
-  // Node row of yn, kept inside the table for rows outside the image (their values are unused).
-  logic [11:0] jn;
-  logic [5:0]  fyn;
-  always_comb begin
-    if (yn < 0) begin
-      jn = '0;
-    end else if ((12'(yn) >> gs) > 12'(NYM - 2)) begin
-      jn = 12'(NYM - 2);
+  // Values of the step's raw row ys (and the configuration): the output row yo = ys - K, the row
+  // yn = yo + 1 whose A values the step makes, yn's node row jn (kept inside the table for rows
+  // outside the image: their values are unused), its fraction fyn and the bank rows of jn, jn + 1.
+  localparam int JHW = NYH > 1 ? $clog2(NYH) : 1;   // bank row (jn >> 1, (jn + 1) >> 1 < NYH)
+  localparam int RIW = 2 * JHW + 6 + 3;
+  // ri_back: ys - yo (K; K - 1 for the row after ys).
+  function automatic logic [RIW-1:0] row_info(logic [YW-1:0] ri_ys, logic [YW-1:0] ri_back,
+                                              logic [2:0] ri_gs);
+    logic [5:0]           ri_gmask;
+    logic signed [YW-1:0] ri_yo, ri_yn;
+    logic [11:0]          ri_jn;
+    ri_gmask = 6'((7'd1 << ri_gs) - 7'd1);
+    ri_yo    = $signed(ri_ys) - $signed(ri_back);
+    ri_yn    = ri_yo + YW'(1);
+    if (ri_yn < 0) begin
+      ri_jn = '0;
+    end else if ((12'(ri_yn) >> ri_gs) > 12'(NYM - 2)) begin
+      ri_jn = 12'(NYM - 2);
     end else begin
-      jn = 12'(yn) >> gs;
+      ri_jn = 12'(ri_yn) >> ri_gs;
     end
-    fyn = 6'(yn) & gmask;
+    // {(jn + 1) >> 1, jn >> 1, fyn, jn[0], yn[0], yo[0]}
+    row_info = {JHW'((32'(ri_jn) + 32'd1) >> 1), JHW'(32'(ri_jn) >> 1), 6'(ri_yn) & ri_gmask,
+                ri_jn[0], ri_yn[0], ri_yo[0]};
+  endfunction
+
+  // The row values change only with the row: they are kept in a register (row_q) that a step
+  // loads with the next step's (the row after yr_i with nrow_i; in a start step row 0 or, with
+  // nrow_i, 1 with the new frame's K and grid shift), so the node address depends on registers
+  // and the column only, and the step's own signals (start_i, nrow_i) only select. A start step
+  // itself has row 0 and the previous frame's configuration (cfg_i), as ys_i gives.
+  logic [RIW-1:0] row_q, row, row_start0, row_start1, row_after;
+  assign row        = start_i ? row_info('0, YW'(lag), gs) : row_q;
+  assign row_start0 = row_info(YW'(0), YW'(start_lag_i), start_gs_i);
+  assign row_start1 = row_info(YW'(1), YW'(start_lag_i), start_gs_i);
+  assign row_after  = row_info(yr_i, YW'(lag) - YW'(1), gs);
+  always_ff @(posedge clk_i) begin
+    if (en_i) begin
+      if (start_i) row_q <= nrow_i ? row_start1 : row_start0;
+      else if (nrow_i) row_q <= row_after;
+    end
   end
+  logic [JHW-1:0] jh0, jh1;   // bank rows of node rows jn + 1 (even bank) or jn (odd bank)
+  logic [5:0]     fyn;
+  logic           jn_odd, yn_odd, yo_odd;
+  assign {jh0, jh1, fyn, jn_odd, yn_odd, yo_odd} = row;
 
   logic [XW-1:0]  ncol;   // node column of the step (kept inside the memory)
   assign ncol = xs_i < XW'(NXM) ? xs_i : '0;
   logic [NAW-1:0] naddr [2];  // [row parity]: node rows j, j+1 lie in different banks
-  assign naddr[0] = NAW'(((32'(jn) + 32'd1) >> 1) * NXM + 32'(ncol));
-  assign naddr[1] = NAW'((32'(jn) >> 1) * NXM + 32'(ncol));
+  assign naddr[0] = NAW'(32'(jh0) * NXM + 32'(ncol));
+  assign naddr[1] = NAW'(32'(jh1) * NXM + 32'(ncol));
 
   // ---- step t -> t+1: node reads (A of the next row) ----
   logic [2*NW-1:0] nd_q [4];        // [camera][bank parity]
@@ -141,10 +175,10 @@ module stereo_rectify
   always_ff @(posedge clk_i) begin
     if (en_i) begin
       a_we_q   <= xs_i < XW'(NXM);
-      jn_odd_q <= jn[0];
+      jn_odd_q <= jn_odd;
       fyn_q    <= fyn;
       n_q      <= xs_i;
-      yn_odd_q <= yn[0];
+      yn_odd_q <= yn_odd;
     end
   end
 
@@ -176,8 +210,8 @@ module stereo_rectify
   // ---- A banks: [n parity], address {row parity, n >> 1} ----
   logic [AAW-1:0]   a_waddr, a_raddr [2];
   assign a_waddr    = {yn_odd_q, AIW'(n_q >> 1)};
-  assign a_raddr[0] = {yo[0], AIW'((ci + XW'(1)) >> 1)};
-  assign a_raddr[1] = {yo[0], AIW'(ci >> 1)};
+  assign a_raddr[0] = {yo_odd, AIW'((ci + XW'(1)) >> 1)};
+  assign a_raddr[1] = {yo_odd, AIW'(ci >> 1)};
   logic [4*AWD-1:0] ar_q [2];
   for (genvar b = 0; b < 2; b++) begin : g_abank
     logic [4*AWD-1:0] mem [2**AAW];
@@ -376,6 +410,7 @@ module stereo_rectify
       // step (which still sees the previous frame's configuration).
       assert (lag >= 6'd2) else $error("rectify lag below 2 rows");
     end
+    if (en_i) assert (row == row_info(ys_i, YW'(lag), gs)) else $error("rectify row values are not the step's row's");
   end
 `endif
 endmodule

@@ -49,6 +49,9 @@ module stereo_top
   localparam int RX = CWIN / 2;
   localparam int RY = CHIN / 2;
   localparam int NB = CWIN * CHIN - 1;
+  // Largest P2 (spec section 5, P2 <= 255 - N): it keeps every path value within 8 bits
+  // (stereo_pkg::LW). A write of a larger P2 stores this (rtl/README.md, register 0x4).
+  localparam int P2_MAX = 255 - NB;
   localparam int IW = $clog2(D);
   localparam int RL = 5;                // rectify stage delay (steps)
   // Ticks from the census output to the select input (costs 2 + aggregate 3 + 1): F ticks are one
@@ -97,7 +100,8 @@ module stereo_top
           stereo_pkg::REG_WIDTH:  regs_q[C_WIDTH +: XW]      <= reg_wdata_i[XW-1:0];
           stereo_pkg::REG_HEIGHT: regs_q[C_HEIGHT +: (YW-1)] <= reg_wdata_i[YW-2:0];
           stereo_pkg::REG_P1:     regs_q[C_P1 +: P1W]        <= reg_wdata_i[P1W-1:0];
-          stereo_pkg::REG_P2:     regs_q[C_P2 +: P2W]        <= reg_wdata_i[P2W-1:0];
+          stereo_pkg::REG_P2:     regs_q[C_P2 +: P2W]        <= (reg_wdata_i[P2W-1:0] > P2W'(P2_MAX))
+                                                                ? P2W'(P2_MAX) : reg_wdata_i[P2W-1:0];
           stereo_pkg::REG_EDGE:   regs_q[C_EDGE +: EDGEW]    <= reg_wdata_i[EDGEW-1:0];
           stereo_pkg::REG_UNIQ:   regs_q[C_UNIQ +: UNIQW]    <= reg_wdata_i[UNIQW-1:0];
           stereo_pkg::REG_LR: begin
@@ -239,6 +243,8 @@ module stereo_top
   assign step_pos = start ? {1'b1, XW'(0), YW'(0)} : {1'b1, xs_q, ys_q};
   logic [SLW-1:0] step_slot;
   assign step_slot = start ? '0 : slot_q;
+  logic step_wrap;    // the step is its row's last: the next one is column 0 of the next row
+  assign step_wrap = {1'b0, step_pos[YW +: XW]} + (XW+1)'(1) == {1'b0, step_width};
 
   assign frame_done = push && out_pos[YW +: XW] + XW'(1) == cfg_q[C_WIDTH +: XW] &&
                       $signed(out_pos[0 +: YW]) + YW'(1) == $signed({1'b0, cfg_q[C_HEIGHT +: (YW-1)]});
@@ -257,7 +263,7 @@ module stereo_top
       end else begin
         run_q <= 1'b1;
       end
-      if ({1'b0, step_pos[YW +: XW]} + (XW+1)'(1) == {1'b0, step_width}) begin
+      if (step_wrap) begin
         xs_q <= '0;
         ys_q <= $signed(step_pos[0 +: YW]) + YW'(1);
         slot_q <= step_slot == SLW'(RROWS - 1) ? '0 : step_slot + SLW'(1);
@@ -280,18 +286,46 @@ module stereo_top
   logic [SW-1:0] sm, s0, sp;
   logic [WW-1:0] word_p, word_m;
 
-  // Rectified pixel entering census in this step: RL steps and, with rectification, K rows
-  // behind the step's raw position.
+  // Rectified pixel entering census in this step (rect_pos): RL steps and, with rectification, K
+  // rows behind the step's raw position; the census window's centre (cen_pos) RY rows and RX + 2
+  // steps behind that: pos_back(step_pos, K, RL) and pos_back(rect_pos, RY, RX + 2) with the
+  // step's width and cfg_q's K. Both are fixed raster offsets of step_pos, so they advance like it
+  // (pos_next) and are kept in registers (rect_q, cen_q: the values of the step after the last
+  // one) instead of being computed from xs_q, ys_q in the step; a start step takes the values of
+  // (0, 0) (cfg_q's K: the previous frame's, as step_pos would give) and loads the next step's
+  // from the new frame's registers (regs_q, which become cfg_q in that step).
   logic [7:0]    rect_l, rect_r;
-  logic [PW-1:0] rect_pos;
-  logic [5:0]    rect_rows;
-  assign rect_rows = cfg_q[C_RECT_EN] ? cfg_q[C_RECT_K +: 6] : 6'd0;
-  assign rect_pos  = pos_back(step_pos, 32'(rect_rows), RL, step_width);
+  logic [PW-1:0] rect_pos, cen_pos;
+  logic [PW-1:0] rect_q, cen_q;
+  logic [PW-1:0] rect_start, cen_start, rect_first, cen_first;
+  logic [5:0]    rect_rows, rect_rows_new;
+  logic [XW-1:0] width_new;
+  assign rect_rows     = cfg_q[C_RECT_EN] ? cfg_q[C_RECT_K +: 6] : 6'd0;
+  assign rect_rows_new = regs_q[C_RECT_EN] ? regs_q[C_RECT_K +: 6] : 6'd0;
+  assign width_new     = regs_q[C_WIDTH +: XW];
+  assign rect_start = pos_back({1'b1, XW'(0), YW'(0)}, 32'(rect_rows), RL, width_new);
+  assign cen_start  = pos_back(rect_start, RY, RX + 2, width_new);
+  assign rect_first = pos_back(pos_next({1'b1, XW'(0), YW'(0)}, width_new), 32'(rect_rows_new), RL,
+                               width_new);
+  assign cen_first  = pos_back(rect_first, RY, RX + 2, width_new);
+  assign rect_pos   = start ? rect_start : rect_q;
+  assign cen_pos    = start ? cen_start : cen_q;
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      rect_q <= '0;
+      cen_q  <= '0;
+    end else if (en) begin
+      rect_q <= start ? rect_first : pos_next(rect_q, cfg_q[C_WIDTH +: XW]);
+      cen_q  <= start ? cen_first : pos_next(cen_q, cfg_q[C_WIDTH +: XW]);
+    end
+  end
 
   stereo_rectify #(.MAX_W(MAX_W), .MAX_H(MAX_H), .RROWS(RROWS), .MIN_GS(MIN_GS)) u_rectify (
     .clk_i, .en_i(en), .cfg_i(cfg_q), .wr_i(take),
     .pix_l_i(take ? in_left_i : 8'd0), .pix_r_i(take ? in_right_i : 8'd0),
     .xs_i(step_pos[YW +: XW]), .ys_i(step_pos[0 +: YW]), .slot_i(step_slot),
+    .start_i(start), .yr_i(ys_q), .nrow_i(step_wrap), .start_lag_i(regs_q[C_RECT_K +: 6]),
+    .start_gs_i(regs_q[C_RECT_S +: 3]),
     .tw_i(tw), .tw_cam_i(node_sel_q[stereo_pkg::NODE_CAM_BIT]), .tw_j_i(node_sel_q[NCW +: NRW]),
     .tw_n_i(node_sel_q[NCW-1:0]),
     .tw_x_i(node_x_q), .tw_y_i(reg_wdata_i), .pix_l_o(rect_l), .pix_r_o(rect_r)
@@ -300,7 +334,7 @@ module stereo_top
   stereo_census #(.MAX_W(MAX_W), .CWIN(CWIN), .CHIN(CHIN)) u_census (
     .clk_i, .en_i(en), .clr_i(start), .cfg_i(cfg_q), .xs_i(rect_pos[YW +: XW]),
     .pix_l_i(rect_l), .pix_r_i(rect_r),
-    .pos_i(pos_back(rect_pos, RY, RX + 2, step_width)),
+    .pos_i(cen_pos),
     .code_l_o(code_l), .code_r_o(code_r), .edge_o(edge_c), .pos_o(pos_c)
   );
 
@@ -370,6 +404,13 @@ module stereo_top
         else $error("output beat changed while stalled");
       assert (!(out_valid_o && out_data_o > 16'(8 * (D - 1)))) else $error("word out of range");
       assert (!push || pos_m[YW +: XW] < cfg_q[C_WIDTH +: XW]) else $error("output column out of range");
+      // The registered positions are the fixed raster offsets of the step's position.
+      if (en && step_width >= XW'(RX + 2 > RL ? RX + 2 : RL)) begin
+        assert (rect_pos == pos_back(step_pos, 32'(rect_rows), RL, step_width))
+          else $error("rectify position is not the step's position %0d rows, %0d steps back", rect_rows, RL);
+        assert (cen_pos == pos_back(rect_pos, RY, RX + 2, step_width))
+          else $error("census centre is not the rectify position %0d rows, %0d steps back", RY, RX + 2);
+      end
     end
   end
 `endif

@@ -20,5 +20,5 @@ synth_parse_config() {
   done
   if [ -z "$d" ]; then echo "$script: config $cfg has no _D<d>" >&2; exit 2; fi
   cw="${win%x*}"; ch="${win#*x}"
-  rr=42; [ "$h" -le 240 ] && rr=20
+  rr=42; if [ "$h" -le 240 ]; then rr=20; fi
 }

@@ -12,11 +12,12 @@ if(TARGET glasses_rtl)
   # The SVA properties of rtl/sva/ fail when the design is broken on purpose (d32_5x5 and a short
   # frame of each regression build: about a second).
   add_executable(test_rtl_sva test_rtl_sva.cpp)
-  target_link_libraries(test_rtl_sva PRIVATE glasses_rtl GTest::gtest_main glasses_warnings)
+  target_link_libraries(test_rtl_sva PRIVATE glasses_rtl glasses_link GTest::gtest_main
+    glasses_warnings)
   gtest_discover_tests(test_rtl_sva DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
-  # stereo_top's register block: reset values, the LATENCY register, the register map (no model
-  # run: well under a second).
+  # stereo_top's register block: reset values, the LATENCY register, the register map, the P2
+  # clamp (one small frame per regression build against the model: a few seconds).
   add_executable(test_rtl_registers test_rtl_registers.cpp)
   target_compile_definitions(test_rtl_registers PRIVATE GLASSES_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(test_rtl_registers PRIVATE glasses_rtl glasses_link GTest::gtest_main

@@ -2,17 +2,21 @@
 // stereo_top's register block (rtl/README.md, "Parameters (synthesis) and registers (run time)"):
 // reset values against the specification's defaults, the LATENCY register (computed without a
 // multiplier after every start of frame) for several widths and rectify lags, and the package's
-// register map against the host's copy. No image data and no model run: well under a second.
+// register map against the host's copy, and the P2 register's clamp to 255 - N (one small frame per
+// regression build against the model: a few seconds).
 #include <gtest/gtest.h>
 
 #include <cstdint>
 #include <fstream>
+#include <initializer_list>
 #include <iterator>
 #include <map>
 #include <regex>
 #include <string>
 
+#include "direct_frame.hpp"
 #include "glasses/link/pipeline_registers.hpp"
+#include "glasses/model/model.hpp"
 #include "glasses/rtl/dut.hpp"
 #include "glasses/rtl/harness.hpp"
 #include "glasses/stereo/config.hpp"
@@ -99,6 +103,63 @@ TEST(RtlRegisters, LatencyRegisterForWidthsAndLags) {
       EXPECT_EQ(dut->read_reg(kLatency), want) << "W " << c.width << " K " << c.lag;
       (void)dut->clock(idle);
     }
+  }
+}
+
+// P2 is clamped at the register write to at most 255 - N (N the census code length: spec section
+// 5, P2 <= 255 - N keeps every path value in 8 bits): the register reads back the clamped value
+// and the pipeline runs with it. A write of 255 gives exactly the model's words at P2 = 255 - N
+// (P1 100, edge adaptation off: the wrong disparities' path values climb to C + P2 = 255), and
+// these words differ from the model's at a P2 32 lower, so the comparison sees P2. Every
+// regression build (both forms of path A: F = 1 and folded).
+TEST(RtlRegisters, P2IsClampedAtTheRegisterWrite) {
+  using namespace link::pipeline_reg;
+  for (const BuildInfo& info : builds()) {
+    if (info.fast) continue;
+    SCOPED_TRACE(info.name);
+    auto dut = make_dut(info.name);
+    const BuildInfo& b = dut->info();
+    const auto window = b.census_w == 5   ? stereo::CensusWindow::k5x5
+                        : b.census_w == 7 ? stereo::CensusWindow::k7x7
+                                          : stereo::CensusWindow::k9x7;
+    const auto p2_max = static_cast<std::uint32_t>(255 - (b.census_w * b.census_h - 1));
+    ASSERT_EQ(p2_max, static_cast<std::uint32_t>(stereo::max_p2(window)));
+    // Read-back of the field P2[7:0]: values up to 255 - N as written, larger ones clamped.
+    dut->reset(2);
+    for (const std::uint32_t v : {0u, 12u, 120u, p2_max - 1, p2_max}) {
+      write_reg(*dut, kP2, v);
+      EXPECT_EQ(dut->read_reg(kP2), v);
+    }
+    for (const std::uint32_t v : {p2_max + 1, 254u, 255u, 0x1ffu}) {
+      write_reg(*dut, kP2, v);
+      EXPECT_EQ(dut->read_reg(kP2), p2_max) << "written " << v;
+    }
+    write_reg(*dut, kP2, 0x100u);  // only bits [7:0] are the field
+    EXPECT_EQ(dut->read_reg(kP2), 0u);
+
+    stereo::StereoConfig c;
+    c.width = b.disparities + 64;
+    c.height = b.census_h + 4;
+    c.disparities = b.disparities;
+    c.census = window;
+    c.p1 = 100;
+    c.p2 = static_cast<int>(p2_max);
+    c.edge_threshold = 0;
+    const auto [left, right] = test::high_cost_pair(c.width, c.height, 11);
+    const cv::Mat words =
+        test::run_direct_frame(*dut, test::writes_with_p2(b, c, 255), left, right);
+    ASSERT_FALSE(words.empty()) << "the frame did not finish";
+    EXPECT_EQ(dut->read_reg(kP2), p2_max);
+    EXPECT_FALSE(dut->assertion_failed());
+    cv::Mat want;
+    model::StereoModel(c, nullptr).compute(left, right, want);
+    EXPECT_EQ(cv::countNonZero(words != want), 0)
+        << "words differ from the model at P2 = " << p2_max;
+    stereo::StereoConfig lower = c;
+    lower.p2 = c.p2 - 32;
+    cv::Mat other;
+    model::StereoModel(lower, nullptr).compute(left, right, other);
+    EXPECT_GT(cv::countNonZero(words != other), 0) << "the frame does not depend on P2";
   }
 }
 

@@ -1,12 +1,13 @@
 // SPDX-License-Identifier: Apache-2.0
 // The concurrent SVA properties of rtl/sva/ bite: for each kind of property (stream rule, FIFO
-// overflow, frame structure, left-right chain and record alignment) one run breaks it on purpose
-// (the source changes a stalled beat, or glasses::rtl::Dut::plant overwrites one register of the
-// design between two clocks) and the failure is seen by the test exactly as the regression sees it
-// (Dut::assertion_failed, which the harness turns into a failed session, and the assertion's
-// message); the same run without the fault passes. The faults are planted in every build with
-// the writable signals (BuildInfo::plant): d32_5x5 (F = 1) and d32_5x5_f4 (folded, F = 4).
-// rtl/README.md, "Assertions", lists the properties and the test that breaks each.
+// overflow, frame structure, left-right chain and record alignment; and aggregate's immediate
+// path-value overflow check) one run breaks it on purpose (the source changes a stalled beat, or
+// glasses::rtl::Dut::plant overwrites one register of the design between two clocks) and the
+// failure is seen by the test exactly as the regression sees it (Dut::assertion_failed, which the
+// harness turns into a failed session, and the assertion's message); the same run without the fault
+// passes. The faults are planted in every build with the writable signals (BuildInfo::plant):
+// d32_5x5 (F = 1) and d32_5x5_f4 (folded, F = 4). rtl/README.md, "Assertions", lists the properties
+// and the test that breaks each.
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -17,6 +18,8 @@
 #include <string>
 #include <vector>
 
+#include "direct_frame.hpp"
+#include "glasses/link/pipeline_registers.hpp"
 #include "glasses/rtl/dut.hpp"
 #include "glasses/rtl/harness.hpp"
 #include "glasses/stereo/engine.hpp"
@@ -217,6 +220,48 @@ TEST(RtlSva, LeftRightRecordAlignmentFiresOnACorruptedRecord) {
     const SvaRun broken = run_frame_breaking(b.name, Breakage::kPlant, Fault::kRecordDelay);
     const SvaRun clean = run_frame_breaking(b.name, Breakage::kNone);
     expect_fires(broken, clean, "SVA left-right record misaligned");
+  }
+}
+
+// The path-value overflow check (stereo_aggregate, immediate assertions on every L before it is
+// truncated to 8 bits) fires when P2 exceeds 255 - N: the P2 register's field is planted to 255
+// after the register writes (which store the clamped 255 - N), so the wrong disparities' values
+// climb to C + 255 > 255 along path A. The same frame with the clamp in force passes. F = 1 checks
+// the plain step of path A, F = 4 the folded form.
+TEST(RtlSva, PathValueOverflowFiresWithAnUnclampedP2) {
+  using namespace link::pipeline_reg;
+  for (const BuildInfo& info : plant_builds()) {
+    SCOPED_TRACE(info.name);
+    std::unique_ptr<Dut> dut = make_dut(info.name);
+    const BuildInfo& b = dut->info();
+    stereo::StereoConfig c;
+    c.width = b.disparities + 64;
+    c.height = b.census_h + 2;
+    c.disparities = b.disparities;
+    c.census = b.census_w == 5 ? stereo::CensusWindow::k5x5 : stereo::CensusWindow::k9x7;
+    c.p1 = 100;
+    c.p2 = stereo::max_p2(c.census);
+    c.edge_threshold = 0;
+    const auto [left, right] = test::high_cost_pair(c.width, c.height, 5);
+    const auto writes = test::writes_with_p2(b, c, 255);
+
+    testing::internal::CaptureStdout();
+    const cv::Mat clean = test::run_direct_frame(*dut, writes, left, right);
+    std::fflush(stdout);
+    const std::string clean_log = testing::internal::GetCapturedStdout();
+    EXPECT_FALSE(clean.empty());
+    EXPECT_FALSE(dut->assertion_failed()) << clean_log;
+    EXPECT_EQ(clean_log.find("overflow"), std::string::npos) << clean_log;
+
+    dut = make_dut(info.name);  // a fresh context: its error flag is clear
+    testing::internal::CaptureStdout();
+    const cv::Mat broken = test::run_direct_frame(*dut, writes, left, right, Fault::kP2Unclamped);
+    const std::uint32_t p2_read = dut->read_reg(kP2);
+    std::fflush(stdout);
+    const std::string log = testing::internal::GetCapturedStdout();
+    EXPECT_EQ(p2_read, 255u) << "the plant did not reach the P2 field";
+    EXPECT_TRUE(dut->assertion_failed());
+    EXPECT_NE(log.find("path value overflow: path A"), std::string::npos) << log.substr(0, 2000);
   }
 }
 

@@ -5,6 +5,7 @@
 #include <verilated_fst_c.h>
 
 #include <cstddef>
+#include <cstdint>
 
 #include "dut_builds.inc"  // generated: the Verilated builds' headers
 #include "glasses/rtl/dut.hpp"
@@ -17,6 +18,15 @@ constexpr int kMaxW = 1280;
 constexpr int kMaxH = 512;
 constexpr int kRectRows = 48;     // -GRROWS (sim/verilator/CMakeLists.txt)
 constexpr int kMinGridShift = 3;  // -GMIN_GS
+
+// A stereo_pkg position {v, x[11:0], y[12:0]} one column / one row further (no wrap: the faults
+// are planted in the middle of a row).
+constexpr std::uint32_t skip_column(std::uint32_t p) {
+  return (p & ~(0xfffu << 13)) | ((((p >> 13) + 1) & 0xfffu) << 13);
+}
+constexpr std::uint32_t skip_row(std::uint32_t p) {
+  return (p & ~0x1fffu) | ((p + 1) & 0x1fffu);
+}
 
 // kPlant: the build makes the signals of rtl/sva/stereo_plant.vlt writable (the kinds "plant" and
 // "plant_check" of sim/verilator/CMakeLists.txt; dut_builds.inc includes their root headers).
@@ -94,10 +104,16 @@ class DutImpl final : public Dut {
           }
           break;
         case Fault::kSkipColumn:
+          // The step position and the positions kept one step ahead of it (rectify, census
+          // centre: stereo_pkg position {v, x[11:0], y[12:0]}) skip a column together.
           r.stereo_top__DOT__xs_q = (r.stereo_top__DOT__xs_q + 1) & 0xfff;
+          r.stereo_top__DOT__rect_q = skip_column(r.stereo_top__DOT__rect_q);
+          r.stereo_top__DOT__cen_q = skip_column(r.stereo_top__DOT__cen_q);
           break;
         case Fault::kSkipRow:
           r.stereo_top__DOT__ys_q = (r.stereo_top__DOT__ys_q + 1) & 0x1fff;
+          r.stereo_top__DOT__rect_q = skip_row(r.stereo_top__DOT__rect_q);
+          r.stereo_top__DOT__cen_q = skip_row(r.stereo_top__DOT__cen_q);
           break;
         case Fault::kChainStage: {
           // ch_d holds D fields of IW = log2(D) bits, the ring's F slots of L = D/F stages; the
@@ -112,10 +128,17 @@ class DutImpl final : public Dut {
           break;
         }
         case Fault::kRecordDelay:
-          // Stage 0 of u_rec: {d*, S(d*-1), S(d*), S(d*+1), unique}, S 11 bits: bits 0..31 hold
-          // unique, S(d*+1), S(d*) and part of S(d*-1).
+          // Stage 0 of u_rec: {d*, S(d*-1), S(d*), S(d*+1), unique}, S 10 bits: bits 0..31 hold
+          // unique, S(d*+1), S(d*), S(d*-1) and the lowest bit of d*.
           r.stereo_top__DOT__u_select__DOT__u_rec__DOT__sr_q[0] ^= 0xffffffffU;
           break;
+        case Fault::kP2Unclamped: {
+          // regs_q is the configuration vector of stereo_pkg (C_P2 = 21, P2W = 8 bits: word 0,
+          // bits 21..28); the test reads P2 back to confirm the field.
+          constexpr int kP2Lsb = 21;
+          r.stereo_top__DOT__regs_q[0] |= 0xffU << kP2Lsb;
+          break;
+        }
       }
       return true;  // the next clock's low phase evaluates the design with the planted value
     } else {

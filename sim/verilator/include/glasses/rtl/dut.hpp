@@ -63,6 +63,8 @@ enum class Fault {
                     ///< gets bit 2 of its d flipped: the diagonal misaligned
   kRecordDelay,     ///< the record entering the left-right check's delay (select u_rec, stage 0)
                     ///< has its low 32 bits inverted (S(d*) among them): the record misaligned
+  kP2Unclamped,     ///< the P2 register holds 255, above the write's clamp to 255 - N: path
+                    ///< values can exceed 8 bits (plant it before the frame's start)
 };
 
 class Dut {
