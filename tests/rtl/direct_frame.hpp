@@ -53,6 +53,16 @@ inline RegWrites writes_with_p2(const BuildInfo& b, const stereo::StereoConfig& 
   return w;
 }
 
+/// Writes one register in one clock (inputs otherwise idle, the sink ready).
+inline void write_reg(Dut& dut, std::uint8_t addr, std::uint32_t value) {
+  DutInputs in;
+  in.reg_we = true;
+  in.reg_addr = addr;
+  in.reg_wdata = value;
+  in.out_ready = true;
+  (void)dut.clock(in);
+}
+
 /// Resets, writes the registers in one clock each, plants the fault (if any), then streams the
 /// frame (source always valid, sink always ready) and returns the words (CV_16UC1), or an empty
 /// matrix if the frame did not finish within 3 x the clocks it needs.
@@ -61,14 +71,7 @@ inline cv::Mat run_direct_frame(Dut& dut, const RegWrites& writes, const cv::Mat
   const BuildInfo& b = dut.info();
   const int w = left.cols, h = left.rows;
   dut.reset(4);
-  for (const auto& [addr, value] : writes) {
-    DutInputs in;
-    in.reg_we = true;
-    in.reg_addr = addr;
-    in.reg_wdata = value;
-    in.out_ready = true;
-    (void)dut.clock(in);
-  }
+  for (const auto& [addr, value] : writes) write_reg(dut, addr, value);
   if (plant && !dut.plant(*plant)) return {};
   const long n = static_cast<long>(w) * h;
   const long budget = 3L * b.fold * (n + latency_steps(b, w)) + 1000;

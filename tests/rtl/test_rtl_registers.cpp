@@ -24,15 +24,7 @@
 namespace glasses::rtl {
 namespace {
 
-// Writes one register in one clock (inputs otherwise idle).
-void write_reg(Dut& dut, std::uint8_t addr, std::uint32_t value) {
-  DutInputs in;
-  in.reg_we = true;
-  in.reg_addr = addr;
-  in.reg_wdata = value;
-  in.out_ready = true;
-  (void)dut.clock(in);
-}
+using test::write_reg;
 
 // After reset the run-time registers hold the specification's defaults (docs/stereo-pipeline.md,
 // section 1): the values the host writes for the model's default configuration at the build's
