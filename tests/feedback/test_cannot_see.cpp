@@ -101,6 +101,50 @@ TEST(CannotSee, AConfirmedObstacleWinsInItsRegion) {
   EXPECT_EQ(next.cannot_see, (std::array<bool, 3>{true, true, true}));
 }
 
+/// The centre region: its upper `unknown` rows kUnknown, the next `obstacle` rows kObstacle.
+ObstacleMap centre_map(int unknown, int obstacle) {
+  ObstacleMap m = ground_map();
+  unknown_rows(m, 1, unknown);
+  if (obstacle > 0) {
+    m.labels(cv::Rect(30, kH / 2 + unknown, 30, obstacle))
+        .setTo(static_cast<int>(Label::kObstacle));
+  }
+  return m;
+}
+
+/// The centre motor over a pattern of frames ('1': the map with hazards, '0': without).
+std::string centre_motor(const FeedbackConfig& c, int unknown, const std::string& pattern) {
+  Feedback fb(c);
+  const ObstacleMap with = centre_map(unknown, 2), without = centre_map(unknown, 0);
+  std::string out;
+  for (std::size_t f = 0; f < pattern.size(); ++f) {
+    const Decision d = fb.update(pattern[f] == '1' ? with : without, 50.0 * static_cast<double>(f));
+    out += d.motors[1] ? '1' : '0';
+  }
+  return out;
+}
+
+TEST(CannotSee, AlarmBurstsWhereTheGroundIsUnseenNeedTheLongerOnDelay) {
+  // The corridor's end wall (README): the centre 80-90 % unknown, the trusted islands of the plain
+  // floor crossing the 5 % fraction for one or two frames at a time. 24 of 30 rows unknown (80 %)
+  // and 2 rows of obstacle (6.7 % of the region) in the burst frames.
+  const FeedbackConfig c;  // on_frames 2, cannot_see_alarm_on_frames 3, unknown_fraction 0.5
+  const std::string bursts = "0110110101100000";
+  EXPECT_EQ(centre_motor(c, 24, bursts), std::string(bursts.size(), '0'))
+      << "bursts of two frames in a region that cannot see do not turn the motor on";
+  FeedbackConfig old = c;
+  old.cannot_see_alarm_on_frames = 1;  // the rule before: on_frames alone
+  EXPECT_EQ(centre_motor(old, 24, bursts), "0011111111111100");
+  // A hazard that persists (a real wall, a box) still turns the motor on, one frame later.
+  EXPECT_EQ(centre_motor(c, 24, "0111111000000"), "0001111111000");
+  // Where the ground is seen (12 rows unknown: 40 %) the on-delay stays on_frames.
+  EXPECT_EQ(centre_motor(c, 12, bursts), "0011111111111100");
+  // Never shorter than on_frames.
+  FeedbackConfig slow = c;
+  slow.on_frames = 4;
+  EXPECT_EQ(centre_motor(slow, 24, "0111111000000"), "0000111111000");
+}
+
 TEST(CannotSee, GroundNotVisibleIsSpokenOnceWhenTheCueStarts) {
   FeedbackConfig c;
   c.cannot_see_on_frames = 2;
@@ -188,6 +232,9 @@ TEST(CannotSee, ConfigKeysAndRanges) {
   EXPECT_EQ(c.cannot_see_on_frames, 4);
   EXPECT_EQ(c.set("cannot_see_off_frames", "6"), "");
   EXPECT_EQ(c.cannot_see_off_frames, 6);
+  EXPECT_EQ(c.cannot_see_alarm_on_frames, 3);
+  EXPECT_EQ(c.set("cannot_see_alarm_on_frames", "5"), "");
+  EXPECT_EQ(c.cannot_see_alarm_on_frames, 5);
   EXPECT_EQ(c.set("speech.cannot_see", "Boden nicht sichtbar"), "");
   EXPECT_EQ(c.cannot_see_phrase, "Boden nicht sichtbar");
   EXPECT_EQ(c.set("speech.cannot_see_rearm_ms", "20000"), "");
@@ -199,6 +246,9 @@ TEST(CannotSee, ConfigKeysAndRanges) {
   c = {};
   c.cannot_see_off_frames = 0;
   EXPECT_NE(c.validate().find("cannot_see_off_frames must be in 1..100"), std::string::npos);
+  c = {};
+  c.cannot_see_alarm_on_frames = 0;
+  EXPECT_NE(c.validate().find("cannot_see_alarm_on_frames must be in 1..100"), std::string::npos);
   c = {};
   c.cannot_see_rearm_ms = 50;
   EXPECT_NE(c.validate().find("speech.cannot_see_rearm_ms"), std::string::npos);

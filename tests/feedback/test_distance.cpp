@@ -223,6 +223,56 @@ TEST(CentreDistance, StrayPixelsDoNotPullThePercentile) {
   EXPECT_GT(std::abs(sum / static_cast<double>(noisy.size()) - 1.1), 0.1);
 }
 
+TEST(CentreDistance, IsThatOfTheBandWhoseHazardsAlarm) {
+  // The far region on (the regions from the top, the near band below alarm_reference_top): a box
+  // face 2.2 m ahead is seen in the far rows only; stray hazard pixels in the near rows, too few
+  // to alarm the near band, must not set its distance.
+  const ground::CameraGeometry g = rig(45);
+  ObstacleMap m;
+  const double truth = face_map(g, 2.2, 0.0, 0.5, 0.3, m, 0.0);
+  FeedbackConfig c;  // the fraction rule, the 5 % alarm fraction per band
+  c.on_frames = 1;
+  c.off_frames = 1;
+  for (Region& r : c.regions) r.y0 = 0.0;
+  const int near_top = static_cast<int>(c.alarm_reference_top * g.height);
+  const int x0 = static_cast<int>(c.regions[kCentre].x0 * g.width);
+  const int x1 = static_cast<int>(c.regions[kCentre].x1 * g.width);
+  int face_rows_below = 0;
+  for (int v = near_top; v < g.height; ++v)
+    for (int u = x0; u < x1; ++u)
+      face_rows_below += m.labels.at<std::uint8_t>(v, u) == static_cast<int>(Label::kObstacle);
+  ASSERT_EQ(face_rows_below, 0) << "the face must be in the far band only";
+  const int near_pixels = (g.height - near_top) * (x1 - x0);
+  const auto add_strays = [&](int count) {
+    std::mt19937 rng(11);
+    std::uniform_int_distribution<int> col(x0, x1 - 1), row(near_top, g.height - 1);
+    for (int added = 0; added < count;) {
+      const int u = col(rng), v = row(rng);
+      if (m.labels.at<std::uint8_t>(v, u) == static_cast<int>(Label::kObstacle)) continue;
+      m.labels.at<std::uint8_t>(v, u) = static_cast<std::uint8_t>(Label::kObstacle);
+      m.depth_m.at<float>(v, u) = 1.2f;  // about 0.9 m ahead of the feet
+      ++added;
+    }
+  };
+  add_strays(near_pixels / 50);  // 2 % of the near band: below its 5 %
+  const Decision d = Feedback(c).update(m, 0);
+  ASSERT_TRUE(d.motors[kCentre]);
+  EXPECT_LT(d.fraction[kCentre], c.alarm_fraction);
+  EXPECT_GT(d.far_fraction[kCentre], c.alarm_fraction_far);
+  ASSERT_TRUE(d.center_distance_frame_m.has_value());
+  EXPECT_NEAR(*d.center_distance_frame_m, truth, 0.05);
+  // Over the whole region (the rule before) the strays set it: the check above can fail.
+  std::vector<float> whole;
+  ASSERT_TRUE(centre_hazard_distances(c, m, whole));
+  EXPECT_LT(low_quantile(whole, c.distance_percentile), 1.2);
+  // Once the near band alarms, its hazards are the nearest and give the distance.
+  add_strays(near_pixels / 25);
+  const Decision near = Feedback(c).update(m, 0);
+  EXPECT_GT(near.fraction[kCentre], c.alarm_fraction);
+  ASSERT_TRUE(near.center_distance_frame_m.has_value());
+  EXPECT_LT(*near.center_distance_frame_m, 1.2);
+}
+
 TEST(CentreDistance, QuantileIsTheNearestRankBelow) {
   std::vector<float> v{5, 1, 4, 2, 3, 10, 9, 8, 7, 6, 11};
   EXPECT_EQ(low_quantile(v, 0.1), 2.0);  // rank floor(0.1 * 10) = 1

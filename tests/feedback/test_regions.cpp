@@ -99,10 +99,10 @@ FeedbackConfig full_height_regions() {
   return c;
 }
 
-TEST(Regions, AlarmFractionIsOfTheRowsBelowTheReferenceTopWhateverTheRegionsHeight) {
+TEST(Regions, AlarmFractionIsJudgedPerDistanceBandWhateverTheRegionsHeight) {
   // A low box near the wearer: 60 hazard pixels, 60 / 900 of the centre region's lower half.
   const cv::Rect low_box{40, 50, 10, 6};
-  // Lower-half regions (the default): as before, hazard / analysed pixels.
+  // Lower-half regions (the default): one band, as before, hazard / analysed pixels.
   FeedbackConfig lower = no_persistence();
   ObstacleMap m = full_height_map();
   paint(m, low_box, Label::kObstacle, 2.0f);
@@ -110,41 +110,76 @@ TEST(Regions, AlarmFractionIsOfTheRowsBelowTheReferenceTopWhateverTheRegionsHeig
   count_regions(lower, m, counts);
   EXPECT_EQ(counts[kCentre].analysed, 900);
   EXPECT_EQ(counts[kCentre].reference, 900);
+  EXPECT_EQ(counts[kCentre].far_analysed(), 0);
   EXPECT_NEAR(counts[kCentre].fraction(), 60.0 / 900.0, 1e-12);
   EXPECT_TRUE(Feedback(lower).update(m, 0).motors[kCentre]);
-  // Full-height regions (far region on): twice the analysed pixels, the same reference, so the
-  // same box still alarms (60 / 1800 = 3.3 % of the whole region would not).
+  // Full-height regions (far region on): the near band is judged on its own pixels, so the same
+  // box still alarms (60 / 1800 = 3.3 % of the whole region would not).
   const FeedbackConfig full = full_height_regions();
   count_regions(full, m, counts);
   EXPECT_EQ(counts[kCentre].analysed, 1800);
   EXPECT_EQ(counts[kCentre].reference, 900);
+  EXPECT_EQ(counts[kCentre].far_analysed(), 900);
   EXPECT_EQ(counts[kCentre].hazard, 60);
+  EXPECT_EQ(counts[kCentre].reference_hazard, 60);
   EXPECT_NEAR(counts[kCentre].fraction(), 60.0 / 900.0, 1e-12);
   Decision d = Feedback(full).update(m, 0);
   EXPECT_TRUE(d.motors[kCentre]);
   EXPECT_NEAR(d.fraction[kCentre], 60.0 / 900.0, 1e-12);
-  // Hazard pixels in the far rows count like near ones: 50 far pixels alarm, 40 do not.
+  EXPECT_NEAR(d.far_fraction[kCentre], 0.0, 1e-12);
+  // The far band against its own pixels: 50 of 900 far pixels alarm, 40 do not.
   ObstacleMap far = full_height_map();
   paint(far, {40, 5, 10, 4}, Label::kObstacle, 6.0f);
   EXPECT_FALSE(Feedback(full).update(far, 0).motors[kCentre]);
   paint(far, {40, 9, 10, 1}, Label::kObstacle, 6.0f);
-  EXPECT_TRUE(Feedback(full).update(far, 0).motors[kCentre]);
-  // The reference is of analysed pixels: outside rows below the reference top shrink it.
+  d = Feedback(full).update(far, 0);
+  EXPECT_TRUE(d.motors[kCentre]);
+  EXPECT_NEAR(d.far_fraction[kCentre], 50.0 / 900.0, 1e-12);
+  // The bands do not add up: 40 near and 40 far pixels (4.4 % of each band) do not alarm, though
+  // 80 of the near band's 900 would be 8.9 % (the rule of session 9: 22 false turn-ons).
+  ObstacleMap both = full_height_map();
+  paint(both, {40, 5, 10, 4}, Label::kObstacle, 6.0f);
+  paint(both, {40, 50, 10, 4}, Label::kObstacle, 2.0f);
+  EXPECT_FALSE(Feedback(full).update(both, 0).motors[kCentre]);
+  // The far band has its own threshold, alarm_fraction_far.
+  FeedbackConfig far_low = full;
+  EXPECT_EQ(far_low.set("alarm_fraction_far", "0.04"), "");
+  EXPECT_TRUE(Feedback(far_low).update(both, 0).motors[kCentre]);
+  EXPECT_EQ(far_low.set("alarm_fraction_far", "1"), "");
+  EXPECT_NE(far_low.validate().find("alarm_fraction_far must be in [0, 1)"), std::string::npos);
+  // The bands are of analysed pixels: outside rows below the reference top shrink the near band.
   ObstacleMap tilted = full_height_map();
   tilted.labels.rowRange(30, 45).setTo(static_cast<int>(Label::kOutside));
   count_regions(full, tilted, counts);
   EXPECT_EQ(counts[kCentre].reference, 450);
-  // A region entirely above the reference top is its own reference.
+  // A region entirely above the reference top is one band.
   FeedbackConfig upper = no_persistence();
   upper.regions[kCentre] = {1.0 / 3.0, 0.0, 2.0 / 3.0, 0.5};
   count_regions(upper, m, counts);
   EXPECT_EQ(counts[kCentre].reference, 900);
-  // The reference top is a key; alarm_reference_top 0 makes the whole region the reference.
+  EXPECT_EQ(counts[kCentre].far_analysed(), 0);
+  // The band edge is a key; alarm_reference_top 0 makes the whole region one band.
   FeedbackConfig whole = full;
   EXPECT_EQ(whole.set("alarm_reference_top", "0"), "");
   EXPECT_FALSE(Feedback(whole).update(m, 0).motors[kCentre]);
   EXPECT_EQ(whole.set("alarm_reference_top", "1"), "");
   EXPECT_NE(whole.validate().find("alarm_reference_top must be in [0, 1)"), std::string::npos);
+}
+
+TEST(Regions, CannotSeeIsJudgedOnTheNearBand) {
+  // A plain floor near the wearer (all kUnknown) with a trusted wall in the far rows: the ground
+  // the wearer walks on cannot be seen, whatever the far band shows.
+  const FeedbackConfig full = full_height_regions();
+  ObstacleMap m = full_height_map();
+  m.labels.rowRange(30, 60).setTo(static_cast<int>(Label::kUnknown));
+  std::array<RegionCounts, 3> counts;
+  count_regions(full, m, counts);
+  EXPECT_NEAR(counts[kCentre].unknown_fraction(), 1.0, 1e-12);
+  // A region with no near band: its own share.
+  FeedbackConfig upper = no_persistence();
+  upper.regions[kCentre] = {1.0 / 3.0, 0.0, 2.0 / 3.0, 0.5};
+  count_regions(upper, m, counts);
+  EXPECT_NEAR(counts[kCentre].unknown_fraction(), 0.0, 1e-12);
 }
 
 TEST(Regions, DropOffCountsUnlessDisabled) {

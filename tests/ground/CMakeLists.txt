@@ -1,7 +1,11 @@
 # SPDX-License-Identifier: Apache-2.0
-add_executable(test_ground test_confidence.cpp test_detector.cpp test_far_region.cpp test_parts.cpp test_robust.cpp
-  test_size_filter.cpp)
-target_link_libraries(test_ground PRIVATE glasses_ground_synthetic GTest::gtest_main glasses_warnings)
+add_executable(test_ground test_confidence.cpp test_detector.cpp test_far_region.cpp test_kernels.cpp
+  test_parts.cpp test_robust.cpp test_size_filter.cpp)
+# test_kernels.cpp calls the internal SIMD kernels (host/ground/src/ground_kernels.hpp) directly
+# and switches Highway's targets (hwy::SetSupportedTargetsForTest).
+target_include_directories(test_ground PRIVATE ${PROJECT_SOURCE_DIR}/host/ground/src)
+target_link_libraries(test_ground PRIVATE glasses_ground_synthetic hwy::hwy GTest::gtest_main
+  glasses_warnings)
 gtest_discover_tests(test_ground)
 
 # Separate executable: it interposes malloc & co. to count allocations per frame.

@@ -220,14 +220,14 @@ TEST(FarRegion, FarLimitFollowsThePitchOfTheFittedPlane) {
   synthetic::render(g, scene, disp);
   ASSERT_TRUE(det.process(disp, map).found);
   EXPECT_EQ(det.result().map_top_frame, det.map_top());
-  EXPECT_EQ(map.region_top, det.map_top());
+  EXPECT_EQ(map.region_top, det.scan_top());
 
   CameraGeometry up = g;
   up.tilt_rad -= 8 * kDeg;
   synthetic::render(up, scene, disp);
   ASSERT_TRUE(det.process(disp, map).found);
   const int top = det.result().map_top_frame;
-  EXPECT_EQ(map.region_top, det.map_top());  // the map's extent is fixed
+  EXPECT_EQ(map.region_top, det.scan_top());  // the map's extent is fixed
   EXPECT_GT(top, det.map_top() + 10);
   EXPECT_LE(ground_distance(up, top), 3.5 + 0.05);
   EXPECT_GT(ground_distance(up, top - 1), 3.5 - 0.05);
@@ -248,6 +248,56 @@ TEST(FarRegion, FarLimitFollowsThePitchOfTheFittedPlane) {
   synthetic::render(up, scene, disp);
   ASSERT_TRUE(off.process(disp, map).found);
   EXPECT_EQ(off.result().map_top_frame, off.region_top());
+}
+
+TEST(FarRegion, RowsBeyondTheFarLimitMapWhatStandsNearer) {
+  // A box hanging 1.0-1.5 m above the ground, 1.45 m ahead: with the 45-degree rig its front face
+  // is seen only in the top rows, whose ground lies beyond the 3.5 m far limit. A wearer walks into
+  // it 1.5 s later, so those rows map what stands nearer than the far limit (docs/ground.md, "Far
+  // region"); the ground beyond the limit stays kOutside, even with noise.
+  const CameraGeometry g = synthetic::glasses_geometry();
+  Scene scene;
+  scene.noise_px = 0.3;
+  scene.boxes.push_back(Box{-0.3, 0.3, 1.45, 1.75, 1.0, 1.5});
+  cv::Mat disp;
+  synthetic::render(g, scene, disp);
+  GroundDetector det(g, far_on());
+  ASSERT_GT(det.map_top(), 15);
+  EXPECT_EQ(det.scan_top(), 0);
+  ObstacleMap map;
+  ASSERT_TRUE(det.process(disp, map).found);
+  EXPECT_EQ(map.region_top, 0);
+  const cv::Rect face(g.width / 2 - 30, 0, 60, 8);
+  EXPECT_GT(count_label(map.labels, face, Label::kObstacle), 0.9 * face.area());
+  const cv::Rect left_of_it(0, 0, g.width / 2 - 80, det.map_top());
+  EXPECT_EQ(count_label(map.labels, left_of_it, Label::kOutside), left_of_it.area());
+
+  // With the map starting at the far limit (map_top_fraction at its row) the box is not seen.
+  GroundConfig from_limit = far_on();
+  from_limit.map_top_fraction = (det.map_top() + 0.2) / g.height;
+  GroundDetector limited(g, from_limit);
+  EXPECT_EQ(limited.scan_top(), det.map_top());
+  ASSERT_TRUE(limited.process(disp, map).found);
+  EXPECT_EQ(count_label(map.labels, face, Label::kOutside), face.area());
+}
+
+TEST(FarRegion, LeftBorderBandIsAsWideAsTheNearestRows) {
+  // The engine's errors at the left image border reach as many columns at the far rows' small
+  // disparities as near (docs/ground.md, "Far region"): the far rows' left-border band is as wide
+  // as the nearest row's (about 15 px), not the far rows' own threshold + margin (about 9 px).
+  const CameraGeometry g = synthetic::glasses_geometry();
+  Scene scene;
+  scene.noise_px = 0.05;
+  cv::Mat disp;
+  synthetic::render(g, scene, disp);
+  GroundDetector det(g, far_on());
+  ObstacleMap map;
+  ASSERT_TRUE(det.process(disp, map).found);
+  const int rows = det.region_top() - det.map_top();
+  const cv::Rect band(0, det.map_top(), 14, rows);
+  EXPECT_EQ(count_label(map.labels, band, Label::kUnknown), band.area());
+  const cv::Rect beside(20, det.map_top(), g.width - 20, rows);
+  EXPECT_GT(count_label(map.labels, beside, Label::kGround), 0.95 * beside.area());
 }
 
 TEST(FarRegion, ExtrapolationMarginAbsorbsASlopeBias) {

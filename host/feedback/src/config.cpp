@@ -51,6 +51,9 @@ std::string FeedbackConfig::validate() const {
   if (!(alarm_reference_top >= 0.0 && alarm_reference_top < 1.0)) {
     return fmt::format("alarm_reference_top must be in [0, 1), not {}", alarm_reference_top);
   }
+  if (!(alarm_fraction_far >= 0.0 && alarm_fraction_far < 1.0)) {
+    return fmt::format("alarm_fraction_far must be in [0, 1), not {}", alarm_fraction_far);
+  }
   if (on_frames < 1 || on_frames > 100) {
     return fmt::format("on_frames must be in 1..100, not {}", on_frames);
   }
@@ -65,6 +68,10 @@ std::string FeedbackConfig::validate() const {
   }
   if (cannot_see_off_frames < 1 || cannot_see_off_frames > 100) {
     return fmt::format("cannot_see_off_frames must be in 1..100, not {}", cannot_see_off_frames);
+  }
+  if (cannot_see_alarm_on_frames < 1 || cannot_see_alarm_on_frames > 100) {
+    return fmt::format("cannot_see_alarm_on_frames must be in 1..100, not {}",
+                       cannot_see_alarm_on_frames);
   }
   if (cannot_see_phrase.empty()) return "speech.cannot_see must not be empty";
   if (!(cannot_see_rearm_ms >= 100.0 && cannot_see_rearm_ms <= 600000.0)) {
@@ -125,12 +132,13 @@ std::string FeedbackConfig::validate() const {
   return {};
 }
 
-const std::array<std::string_view, 35>& FeedbackConfig::keys() {
-  static const std::array<std::string_view, 35> k = {"region.left",
+const std::array<std::string_view, 37>& FeedbackConfig::keys() {
+  static const std::array<std::string_view, 37> k = {"region.left",
                                                      "region.centre",
                                                      "region.right",
                                                      "alarm_fraction",
                                                      "alarm_reference_top",
+                                                     "alarm_fraction_far",
                                                      "dropoff_is_obstacle",
                                                      "on_frames",
                                                      "off_frames",
@@ -151,6 +159,7 @@ const std::array<std::string_view, 35>& FeedbackConfig::keys() {
                                                      "unknown_fraction",
                                                      "cannot_see_on_frames",
                                                      "cannot_see_off_frames",
+                                                     "cannot_see_alarm_on_frames",
                                                      "speech.cannot_see",
                                                      "speech.cannot_see_rearm_ms",
                                                      "hazard.min_pixels",
@@ -192,6 +201,9 @@ std::string FeedbackConfig::set(std::string_view key, std::string_view value) {
   } else if (key == "alarm_reference_top") {
     if (!parse_double(value, d)) return bad("a number");
     alarm_reference_top = d;
+  } else if (key == "alarm_fraction_far") {
+    if (!parse_double(value, d)) return bad("a number");
+    alarm_fraction_far = d;
   } else if (key == "dropoff_is_obstacle") {
     if (value == "true" || value == "1") {
       dropoff_is_obstacle = true;
@@ -206,6 +218,9 @@ std::string FeedbackConfig::set(std::string_view key, std::string_view value) {
   } else if (key == "cannot_see_on_frames" || key == "cannot_see_off_frames") {
     if (!parse_int(value, n)) return bad("an integer");
     (key == "cannot_see_on_frames" ? cannot_see_on_frames : cannot_see_off_frames) = n;
+  } else if (key == "cannot_see_alarm_on_frames") {
+    if (!parse_int(value, n)) return bad("an integer");
+    cannot_see_alarm_on_frames = n;
   } else if (key == "hazard.rule") {
     hazard_rule = value;
   } else if (key == "speech.cannot_see") {

@@ -17,6 +17,14 @@ using detail::scale;
 
 }  // namespace
 
+// The near band of a region (docs/feedback.md, "Regions"): from the reference row, or from the
+// region's top when that is lower, to the region's bottom; a region entirely above the reference
+// row is its own near band. The rows above it are the far band.
+int near_band_top(const FeedbackConfig& config, int y0, int y1, int rows) {
+  const int reference_row = scale(config.alarm_reference_top, rows);
+  return reference_row < y1 ? std::max(y0, reference_row) : y0;
+}
+
 void count_regions(const FeedbackConfig& config, const ground::ObstacleMap& map,
                    std::array<RegionCounts, 3>& out) {
   detail::check_map(map);
@@ -26,18 +34,15 @@ void count_regions(const FeedbackConfig& config, const ground::ObstacleMap& map,
   const auto outside = static_cast<std::uint8_t>(ground::Label::kOutside);
   const auto unknown = static_cast<std::uint8_t>(ground::Label::kUnknown);
   const bool count_dropoff = config.dropoff_is_obstacle;
-  const int reference_row = scale(config.alarm_reference_top, labels.rows);
   for (std::size_t i = 0; i < 3; ++i) {
     const Region& r = config.regions[i];
     const int x0 = scale(r.x0, labels.cols), x1 = scale(r.x1, labels.cols);
     const int y0 = scale(r.y0, labels.rows), y1 = scale(r.y1, labels.rows);
-    // The reference area starts at the reference row, or at the region's top when that is lower;
-    // a region entirely above the reference row is its own reference.
-    const int reference_top = reference_row < y1 ? std::max(y0, reference_row) : y0;
+    const int reference_top = near_band_top(config, y0, y1, labels.rows);
     RegionCounts c;
     for (int y = y0; y < y1; ++y) {
       const std::uint8_t* l = labels.ptr<std::uint8_t>(y);
-      const int analysed_before = c.analysed;
+      const int analysed_before = c.analysed, hazard_before = c.hazard, unknown_before = c.unknown;
       for (int x = x0; x < x1; ++x) {
         const std::uint8_t v = l[x];
         if (v == outside) continue;
@@ -45,14 +50,18 @@ void count_regions(const FeedbackConfig& config, const ground::ObstacleMap& map,
         if (v == obstacle || (count_dropoff && v == dropoff)) ++c.hazard;
         if (v == unknown) ++c.unknown;
       }
-      if (y >= reference_top) c.reference += c.analysed - analysed_before;
+      if (y >= reference_top) {
+        c.reference += c.analysed - analysed_before;
+        c.reference_hazard += c.hazard - hazard_before;
+        c.reference_unknown += c.unknown - unknown_before;
+      }
     }
     out[i] = c;
   }
 }
 
 bool centre_hazard_distances(const FeedbackConfig& config, const ground::ObstacleMap& map,
-                             std::vector<float>& out) {
+                             std::vector<float>& out, CentreBand band) {
   out.clear();
   const cv::Mat& labels = map.labels;
   const cv::Mat& depth = map.depth_m;
@@ -66,7 +75,10 @@ bool centre_hazard_distances(const FeedbackConfig& config, const ground::Obstacl
   const bool count_dropoff = config.dropoff_is_obstacle;
   const Region& r = config.regions[kCentre];
   const int x0 = scale(r.x0, labels.cols), x1 = scale(r.x1, labels.cols);
-  const int y0 = scale(r.y0, labels.rows), y1 = scale(r.y1, labels.rows);
+  const int top = scale(r.y0, labels.rows), bottom = scale(r.y1, labels.rows);
+  const int near_top = near_band_top(config, top, bottom, labels.rows);
+  const int y0 = band == CentreBand::kNear ? near_top : top;
+  const int y1 = band == CentreBand::kFar ? near_top : bottom;
   const double inv_f = 1.0 / cam.focal_px;
   const double cos_t = std::cos(cam.tilt_rad), sin_t = std::sin(cam.tilt_rad);
   for (int y = y0; y < y1; ++y) {
@@ -132,13 +144,13 @@ std::optional<double> DistanceFilter::update(std::optional<double> distance_m) {
   return n % 2 == 1 ? window[mid] : 0.5 * (window[mid - 1] + window[mid]);
 }
 
-bool Persistence::update(bool alarm) {
+bool Persistence::update(bool alarm, int on_frames) {
   if (alarm == state_) {
     run_ = 0;
     return state_;
   }
   ++run_;
-  if (run_ >= (state_ ? off_frames_ : on_frames_)) {
+  if (run_ >= (state_ ? off_frames_ : on_frames)) {
     state_ = alarm;
     run_ = 0;
   }
@@ -219,10 +231,21 @@ Decision Feedback::update(const ground::ObstacleMap& map, double t_ms) {
     hazard_tracker_.reset();
   }
   for (std::size_t i = 0; i < 3; ++i) {
+    // The fraction rule per distance band (docs/feedback.md, "Regions").
     d.fraction[i] = counts_[i].fraction();
-    const bool by_fraction = counts_[i].reference > 0 && d.fraction[i] > config_.alarm_fraction;
+    d.far_fraction[i] = counts_[i].far_fraction();
+    const bool by_fraction =
+        (counts_[i].reference > 0 && d.fraction[i] > config_.alarm_fraction) ||
+        (counts_[i].far_analysed() > 0 && d.far_fraction[i] > config_.alarm_fraction_far);
     d.raw_alarm[i] = !metric ? by_fraction : (both ? by_fraction && confirmed[i] : confirmed[i]);
-    d.motors[i] = persistence_[i].update(d.raw_alarm[i]);
+    // Where the region cannot see its ground this frame, its hazard pixels are mostly the
+    // trusted islands of a plain floor, whose alarms last a frame or two: a longer on-delay
+    // (docs/feedback.md, "Cannot see"). A seen obstacle persists and still turns the motor on.
+    const bool blind =
+        counts_[i].analysed > 0 && counts_[i].unknown_fraction() >= config_.unknown_fraction;
+    d.motors[i] = persistence_[i].update(
+        d.raw_alarm[i], blind ? std::max(config_.on_frames, config_.cannot_see_alarm_on_frames)
+                              : config_.on_frames);
   }
   // Room for every pixel of the centre region: allocates on the first frame of a size only.
   const Region& r = config_.regions[kCentre];
@@ -230,7 +253,15 @@ Decision Feedback::update(const ground::ObstacleMap& map, double t_ms) {
       static_cast<std::size_t>(scale(r.x1, map.labels.cols) - scale(r.x0, map.labels.cols)) *
       static_cast<std::size_t>(scale(r.y1, map.labels.rows) - scale(r.y0, map.labels.rows));
   if (distances_.capacity() < region_pixels) distances_.reserve(region_pixels);
-  if (centre_hazard_distances(config_, map, distances_) &&
+  // The distance is that of the band whose hazards alarm the centre: stray hazard pixels of the
+  // near rows, too few to alarm, must not set the distance of an obstacle seen in the far rows.
+  const RegionCounts& centre = counts_[kCentre];
+  const CentreBand band =
+      centre.reference > 0 && d.fraction[kCentre] > config_.alarm_fraction ? CentreBand::kNear
+      : centre.far_analysed() > 0 && d.far_fraction[kCentre] > config_.alarm_fraction_far
+          ? CentreBand::kFar
+          : CentreBand::kWhole;
+  if (centre_hazard_distances(config_, map, distances_, band) &&
       static_cast<int>(distances_.size()) >= config_.distance_min_pixels) {
     d.center_distance_frame_m = low_quantile(distances_, config_.distance_percentile);
   }

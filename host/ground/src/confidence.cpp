@@ -7,6 +7,7 @@
 
 #include "glasses/ground/vdisparity.hpp"
 #include "glasses/stereo/error.hpp"
+#include "ground_kernels.hpp"
 
 namespace glasses::ground {
 
@@ -17,24 +18,6 @@ inline std::uint8_t share_byte(int support, int samples) {
   const float share =
       static_cast<float>(support) / static_cast<float>(std::max(samples, kMinSupportSamples));
   return static_cast<std::uint8_t>(255.0f * share + 0.5f);
-}
-
-/// s[u] = |a[u] - b[u]| <= tol, and at_a[u] += s[u].
-void compare_row(const std::uint16_t* __restrict a, const std::uint16_t* __restrict b,
-                 std::uint16_t tol, std::uint8_t* __restrict s, std::uint8_t* __restrict at_a,
-                 int w) {
-  for (int u = 0; u < w; ++u) {
-    const std::uint16_t x = a[u], y = b[u];
-    const auto diff = static_cast<std::uint16_t>(x > y ? x - y : y - x);
-    const auto agree = static_cast<std::uint8_t>(diff <= tol);
-    s[u] = agree;
-    at_a[u] = static_cast<std::uint8_t>(at_a[u] + agree);
-  }
-}
-
-/// sum[u] += add[u].
-void add_row(const std::uint8_t* __restrict add, std::uint8_t* __restrict sum, int w) {
-  for (int u = 0; u < w; ++u) sum[u] = static_cast<std::uint8_t>(sum[u] + add[u]);
 }
 
 /// dst[u] = src[u], invalid words (0) as kOutsideWord; nonzero when a valid word + 1 > limit.
@@ -49,12 +32,12 @@ std::uint16_t copy_row(const std::uint16_t* __restrict src, std::uint16_t* __res
   return above;
 }
 
-/// out[u] = share_byte(agree[u] + 1, samples[u]) where p[u] is valid, else 0; written so that the
+/// out[u] = share_byte(agree[u], samples[u]) where p[u] is valid, else 0; written so that the
 /// loop vectorises (the same float operations as share_byte).
-void share_row(const std::uint16_t* __restrict p, const std::uint8_t* __restrict agree,
+void share_row(const std::uint16_t* __restrict p, const std::uint16_t* __restrict agree,
                const std::uint16_t* __restrict samples, std::uint8_t* __restrict out, int w) {
   for (int u = 0; u < w; ++u) {
-    const auto support = static_cast<float>(agree[u] + 1);
+    const auto support = static_cast<float>(agree[u]);
     const int count = samples[u];
     const auto denominator = static_cast<float>(count < 4 ? 4 : count);
     const int byte = static_cast<int>(255.0f * (support / denominator) + 0.5f);
@@ -98,15 +81,17 @@ void DisparityConfidence::compute(const cv::Mat& disp, int row_begin, const Supp
   // Padded copy of the rows the windows read: [row_begin - reach, h) of the frame, kOutsideWord
   // beyond the image. Invalid words (0) become kOutsideWord too, so that every sample that does
   // not count is one value, farther than any tolerance from every valid word (checked below).
+  // kernels::kSlack words after the last row: the kernel reads whole vectors.
   const int first = std::max(row_begin - reach, 0);
   const int pw = w + 2 * reach;
   const int prows = (h - first) + 2 * reach;
-  const std::size_t cells = static_cast<std::size_t>(pw) * static_cast<std::size_t>(prows);
+  const std::size_t cells =
+      static_cast<std::size_t>(pw) * static_cast<std::size_t>(prows) + kernels::kSlack;
   // Room for a window of every row (row_begin 0), so that a first row that moves from frame to
   // frame (the far region follows the fitted plane) never grows the buffers: no allocation after
   // the first frame of a size.
-  const std::size_t most = static_cast<std::size_t>(pw) * static_cast<std::size_t>(h + 2 * reach);
-  for (auto* buffer : {&valid_rows_, &agree_}) buffer->reserve(most);
+  const std::size_t most =
+      static_cast<std::size_t>(pw) * static_cast<std::size_t>(h + 2 * reach) + kernels::kSlack;
   padded_.reserve(most);
   padded_.resize(cells);
   std::fill(padded_.begin(), padded_.end(), kOutsideWord);
@@ -125,66 +110,18 @@ void DisparityConfidence::compute(const cv::Mat& disp, int row_begin, const Supp
     compute_per_sample(disp, row_begin, win, conf);
     return;
   }
-  const auto row_of = [&](int v) {  // padded row of frame row v (v in [first - reach, h + reach))
-    return padded_.data() + static_cast<std::ptrdiff_t>(v - first + reach) * pw + reach;
-  };
 
-  // Valid samples per window, separably: per row the valid samples of the 2n + 1 columns
-  // u + i step, then per output row the sum over its 2n + 1 sample rows.
-  valid_rows_.resize(cells);
-  std::fill(valid_rows_.begin(), valid_rows_.end(), std::uint8_t{0});
-  const auto valid_row_of = [&](int v) {
-    return valid_rows_.data() + static_cast<std::ptrdiff_t>(v - first + reach) * pw + reach;
-  };
-  for (int v = first; v < h; ++v) {
-    const std::uint16_t* __restrict p = row_of(v);
-    std::uint8_t* __restrict out = valid_row_of(v);
-    for (int i = -n; i <= n; ++i) {
-      const std::uint16_t* __restrict q = p + i * step;
-      for (int u = 0; u < w; ++u) {
-        out[u] = static_cast<std::uint8_t>(out[u] + (q[u] != kOutsideWord));
-      }
-    }
-  }
-
-  // Agreeing samples per window. Between two valid pixels agreement is symmetric (the tolerance
-  // depends on |dy| only), so each pair (a, a + o) of the forward half of the offsets is compared
-  // once and counted at both ends; p itself agrees with itself. A pair with a non-counting end
-  // never agrees with a valid one (the kOutsideWord check above); what it adds at an invalid pixel
-  // is never read (invalid pixels get 0).
-  agree_.resize(cells);
-  std::fill(agree_.begin(), agree_.end(), std::uint8_t{0});
-  pair_.resize(static_cast<std::size_t>(w));
-  counts_.resize(static_cast<std::size_t>(w));
-  const auto agree_row_of = [&](int v) {
-    return agree_.data() + static_cast<std::ptrdiff_t>(v - first + reach) * pw + reach;
-  };
-  for (int j = 0; j <= n; ++j) {
-    const int dy = j * step;
-    const std::uint16_t tol = tolerance_[static_cast<std::size_t>(j)];
-    // Rows a whose pair end b = a + dy is an output row and inside the frame.
-    for (int v = std::max(first, row_begin - dy); v + dy < h; ++v) {
-      const std::uint16_t* a = row_of(v);
-      const std::uint16_t* b_row = row_of(v + dy);
-      std::uint8_t* at_a = agree_row_of(v);
-      std::uint8_t* at_b_row = agree_row_of(v + dy);
-      for (int i = j == 0 ? 1 : -n; i <= n; ++i) {
-        const int dx = i * step;
-        compare_row(a, b_row + dx, tol, pair_.data(), at_a, w);
-        add_row(pair_.data(), at_b_row + dx, w);
-      }
-    }
-  }
-
+  // Per output row, the agreeing and the valid samples of each pixel's window, all samples in
+  // registers (kernels::confidence_counts, SIMD): a sample that does not count is kOutsideWord,
+  // which no valid word agrees with (checked above), so agreement needs no validity test; p
+  // agrees with itself.
+  agree_.resize(static_cast<std::size_t>(w) + kernels::kSlack);
+  counts_.resize(static_cast<std::size_t>(w) + kernels::kSlack);
   for (int v = row_begin; v < h; ++v) {
-    const std::uint16_t* __restrict p = row_of(v);
-    std::uint16_t* __restrict samples = counts_.data();
-    std::memset(samples, 0, sizeof(std::uint16_t) * w);
-    for (int j = -n; j <= n; ++j) {
-      const std::uint8_t* __restrict vr = valid_row_of(v + j * step);
-      for (int u = 0; u < w; ++u) samples[u] = static_cast<std::uint16_t>(samples[u] + vr[u]);
-    }
-    share_row(p, agree_row_of(v), samples, conf.ptr<std::uint8_t>(v), w);
+    const std::uint16_t* p =
+        padded_.data() + static_cast<std::ptrdiff_t>(v - first + reach) * pw + reach;
+    kernels::confidence_counts(p, pw, w, n, step, tolerance_.data(), agree_.data(), counts_.data());
+    share_row(p, agree_.data(), counts_.data(), conf.ptr<std::uint8_t>(v), w);
   }
 }
 

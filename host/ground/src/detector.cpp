@@ -171,6 +171,8 @@ GroundDetector::GroundDetector(const CameraGeometry& geometry, const GroundConfi
           std::clamp(static_cast<int>(std::lround(config.region_top_fraction * geometry.height)), 0,
                      geometry.height - 1)),
       map_top_(map_top_of(geometry, config, region_top_)),
+      scan_top_(std::clamp(static_cast<int>(std::lround(config.map_top_fraction * geometry.height)),
+                           0, map_top_)),
       cell_radius_bins_(static_cast<int>(std::lround(config.cell_radius_px * 8)) >>
                         config.bin_shift),
       nominal_(nominal_ground_line(geometry)),
@@ -195,7 +197,7 @@ GroundDetector::GroundDetector(const CameraGeometry& geometry, const GroundConfi
   }
   rotated_.create(geometry.height, geometry.width, CV_16UC1);
   rotated_.setTo(cv::Scalar(kOutsideWord));
-  // Rows of a rotation that are read: the obstacle map's (from map_top_; the confidence's window
+  // Rows of a rotation that are read: the obstacle map's (from scan_top_; the confidence's window
   // reaches support_radius_px above it), the search region's and, before a second roll pass,
   // the roll estimate's (its scan and mode rows).
   const auto rows_of = [&](double fraction) {
@@ -203,7 +205,7 @@ GroundDetector::GroundDetector(const CameraGeometry& geometry, const GroundConfi
                       geometry.height);
   };
   rotate_top_ =
-      std::clamp(std::min(region_top_, map_top_ - std::max(config_.obstacle.support_radius_px, 0)),
+      std::clamp(std::min(region_top_, scan_top_ - std::max(config_.obstacle.support_radius_px, 0)),
                  0, geometry.height);
   first_rotate_top_ = !roll_config_.second_pass
                           ? rotate_top_
@@ -330,8 +332,11 @@ const GroundResult& GroundDetector::process(const cv::Mat& disparity, ObstacleMa
     }
   }
   r.map_top_frame = frame_top;
-  mapper_.build(*work_, frame_top, line, r.height_m, config_.obstacle, map, applied, region_top_);
-  map.region_top = map_top_;
+  // Rows from scan_top_ to the far limit see the ground beyond it: only what stands nearer than
+  // the limit is mapped there (a hanging object seen only in the top rows, docs/ground.md).
+  mapper_.build(*work_, scan_top_, line, r.height_m, config_.obstacle, map, applied, region_top_,
+                frame_top);
+  map.region_top = scan_top_;
   map.rotated = r.rotated;
   map.roll_rad = applied;
   map.labels.copyTo(prev_labels_);

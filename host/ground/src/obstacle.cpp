@@ -2,11 +2,14 @@
 #include "glasses/ground/obstacle.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
+#include <string>
 
 #include "glasses/ground/vdisparity.hpp"
 #include "glasses/stereo/error.hpp"
+#include "ground_kernels.hpp"
 
 namespace glasses::ground {
 
@@ -26,7 +29,7 @@ namespace {
 
 /// Binary erosion (all) or dilation (any) of rows [0, rows) of a w-wide 0/1 mask with a
 /// (2r+1) x (2r+1) square, separably: window sums over 2r+1 pixels along the rows, then along the
-/// columns, each accumulated row by row (loops the compiler vectorises). Pixels outside the mask
+/// columns (a SIMD kernel, all terms in registers; r <= 16). Pixels outside the mask
 /// count as set for the erosion (the image border does not erode) and unset for the dilation.
 /// pad: w + 2r bytes of scratch.
 void morph(const std::uint8_t* in, std::uint8_t* tmp, std::uint8_t* out, std::uint8_t* pad, int w,
@@ -34,27 +37,25 @@ void morph(const std::uint8_t* in, std::uint8_t* tmp, std::uint8_t* out, std::ui
   const std::uint8_t border = erode ? 1 : 0;
   const std::uint8_t need = static_cast<std::uint8_t>(erode ? 2 * r + 1 : 1);
   const int span = 2 * r + 1;
+  if (span > kernels::kMaxWindowRows) {  // the configuration allows radius <= 16
+    throw Error("obstacle map: speckle radius " + std::to_string(r) + " above 16");
+  }
+  // Window sums with all 2r + 1 terms in registers (SIMD: kernels::window_count).
+  std::array<const std::uint8_t*, kernels::kMaxWindowRows> terms{};
   std::memset(pad, border, static_cast<std::size_t>(w + 2 * r));  // border columns stay
+  for (int k = 0; k < span; ++k) terms[static_cast<std::size_t>(k)] = pad + k;
   for (int v = 0; v < rows; ++v) {
     std::memcpy(pad + r, in + static_cast<std::ptrdiff_t>(v) * w, static_cast<std::size_t>(w));
-    std::uint8_t* __restrict t = tmp + static_cast<std::ptrdiff_t>(v) * w;
-    std::memset(t, 0, static_cast<std::size_t>(w));
-    for (int k = 0; k < span; ++k) {
-      for (int u = 0; u < w; ++u) t[u] = static_cast<std::uint8_t>(t[u] + pad[u + k]);
-    }
-    for (int u = 0; u < w; ++u) t[u] = t[u] >= need;
+    kernels::window_count(terms.data(), span, w, need, tmp + static_cast<std::ptrdiff_t>(v) * w);
   }
   std::memset(pad, border, static_cast<std::size_t>(w));  // the border row above and below
   for (int v = 0; v < rows; ++v) {
-    std::uint8_t* __restrict o = out + static_cast<std::ptrdiff_t>(v) * w;
-    std::memset(o, 0, static_cast<std::size_t>(w));
     for (int k = 0; k < span; ++k) {
       const int row = v - r + k;
-      const std::uint8_t* __restrict src =
+      terms[static_cast<std::size_t>(k)] =
           (row < 0 || row >= rows) ? pad : tmp + static_cast<std::ptrdiff_t>(row) * w;
-      for (int u = 0; u < w; ++u) o[u] = static_cast<std::uint8_t>(o[u] + src[u]);
     }
-    for (int u = 0; u < w; ++u) o[u] = o[u] >= need;
+    kernels::window_count(terms.data(), span, w, need, out + static_cast<std::ptrdiff_t>(v) * w);
   }
 }
 
@@ -202,7 +203,7 @@ void ObstacleMapper::remove_small_hazards(const cv::Mat& disp, ObstacleMap& map,
 
 void ObstacleMapper::build(const cv::Mat& disp, int region_top, const GroundLine& line,
                            double height_m, const ObstacleConfig& cfg, ObstacleMap& map,
-                           double roll_rad, int fit_top) {
+                           double roll_rad, int fit_top, int far_limit_row) {
   const int w = geometry_.width, h = geometry_.height;
   if (disp.type() != CV_16UC1 || disp.cols != w || disp.rows != h) {
     throw Error("obstacle map: disparity must be CV_16UC1 of the geometry's size");
@@ -229,14 +230,18 @@ void ObstacleMapper::build(const cv::Mat& disp, int region_top, const GroundLine
   const double down = 1.0 + cfg.dropoff_tolerance_m / height_m;
   const int fitted_top = fit_top < 0 ? region_top : std::clamp(fit_top, 0, h);
   const double margin_per_row = cfg.line_slope_error * std::abs(line.a);
+  // Rows beyond the far limit: the ground is held at the limit row's (a point nearer than the
+  // limit along such a ray lies above the ground there), no drop-offs.
+  const int far_limit = far_limit_row < 0 ? region_top : std::clamp(far_limit_row, region_top, h);
   for (int v = region_top; v < h; ++v) {
-    const double g = line.at(v);
+    const double g = line.at(std::max(v, std::min(far_limit, h - 1)));
     const double margin =
         v >= fitted_top ? cfg.min_margin_px : cfg.far_margin_px + margin_per_row * (fitted_top - v);
     const double obs = std::max(up > 0 ? g / up : 1e9, g + margin);
     const double drop = std::min(g / down, g - margin);
     obstacle_word_[v] = static_cast<int>(std::clamp(std::floor(8.0 * obs), -1.0, 70000.0));
-    dropoff_word_[v] = static_cast<int>(std::clamp(std::ceil(8.0 * drop), 0.0, 70000.0));
+    dropoff_word_[v] =
+        v < far_limit ? 0 : static_cast<int>(std::clamp(std::ceil(8.0 * drop), 0.0, 70000.0));
   }
 
   // Near field: rows whose ground point is nearer than near_field_m.
@@ -257,9 +262,7 @@ void ObstacleMapper::build(const cv::Mat& disp, int region_top, const GroundLine
     std::memset(map.labels.ptr<std::uint8_t>(v), static_cast<int>(Label::kOutside), w);
   }
   constexpr auto kOut = static_cast<std::uint8_t>(Label::kOutside);
-  constexpr auto kGnd = static_cast<std::uint8_t>(Label::kGround);
   constexpr auto kObs = static_cast<std::uint8_t>(Label::kObstacle);
-  constexpr auto kDrop = static_cast<std::uint8_t>(Label::kDropOff);
   constexpr auto kUnk = static_cast<std::uint8_t>(Label::kUnknown);
 
   // Confidence (docs/ground.md, "Confidence"): the local support of each valid pixel; a pixel
@@ -285,19 +288,18 @@ void ObstacleMapper::build(const cv::Mat& disp, int region_top, const GroundLine
     const std::uint8_t* conf =
         use_confidence ? map.confidence.ptr<std::uint8_t>(v) : zero_row_.data();
     std::uint8_t* out = map.labels.ptr<std::uint8_t>(v);
-    // Thresholds clamped to the word range; branch-free selects so that the loop vectorises.
+    // Thresholds clamped to the word range. An obstacle word below 0 (the ground above the
+    // horizon here) is 0: every valid word is an obstacle. kOutside for kOutsideWord, else
+    // kUnknown for invalid or untrusted (min_confidence 0: never), else kDropOff below dw,
+    // kObstacle above ow, kGround: a SIMD kernel (Highway, dispatched at run time).
     const std::uint16_t ow = static_cast<std::uint16_t>(std::clamp(obstacle_word_[v], 0, 0xFFFF));
     const std::uint16_t dw = static_cast<std::uint16_t>(std::clamp(dropoff_word_[v], 0, 0xFFFF));
-    const bool all_obstacle = obstacle_word_[v] < 0;  // the ground is above the horizon here
-    for (int u = 0; u < w; ++u) {
-      const std::uint16_t x = p[u];
-      std::uint8_t l = (x > ow || all_obstacle) ? kObs : kGnd;
-      l = x < dw ? kDrop : l;
-      l = x == 0 ? kUnk : l;
-      l = conf[u] < min_confidence ? kUnk : l;  // untrusted (min_confidence 0: never)
-      l = x == kOutsideWord ? kOut : l;
-      out[u] = l;
-    }
+    kernels::label_row(p, conf, out, w, ow, dw, min_confidence);
+  }
+  // Beyond the far limit only the obstacles nearer than it are mapped; the rest is not analysed.
+  for (int v = region_top; v < far_limit; ++v) {
+    std::uint8_t* out = map.labels.ptr<std::uint8_t>(v);
+    for (int u = 0; u < w; ++u) out[u] = out[u] == kObs ? kObs : kOut;
   }
 
   // Near-field invalid blocks (seed 001, section 7: uniform or transparent surfaces give large
@@ -373,8 +375,13 @@ void ObstacleMapper::build(const cv::Mat& disp, int region_top, const GroundLine
     // (rotate_disparity); it lies in the band when sx < band(v), i.e. u < u_end(v).
     const double c = std::cos(roll_rad), s = std::sin(roll_rad);
     const double cx = geometry_.cx, cy = geometry_.cy;
+    const int nearest_word = h > 0 ? obstacle_word_[h - 1] : 0;
     for (int v = region_top; v < h; ++v) {
-      const double band = (std::max(obstacle_word_[v], 0) + 7) / 8 + cfg.left_border_margin_px;
+      // The engine's errors at the border reach as far in the far rows (small disparities) as
+      // near: their band is as wide as the nearest row's (docs/ground.md, "Far region").
+      const int band_word =
+          v < fitted_top ? std::max(obstacle_word_[v], nearest_word) : obstacle_word_[v];
+      const double band = (std::max(band_word, 0) + 7) / 8 + cfg.left_border_margin_px;
       const double u_end = cx + (band - cx + s * (v - cy)) / c;
       const int end = static_cast<int>(std::clamp(std::ceil(u_end), 0.0, static_cast<double>(w)));
       std::uint8_t* out = map.labels.ptr<std::uint8_t>(v);
@@ -396,12 +403,9 @@ void ObstacleMapper::build(const cv::Mat& disp, int region_top, const GroundLine
       std::memset(map.depth_m.ptr<float>(v), 0, sizeof(float) * w);
     }
     for (int v = region_top; v < h; ++v) {
-      const std::uint16_t* p = disp.ptr<std::uint16_t>(v);
-      float* z = map.depth_m.ptr<float>(v);
-      for (int u = 0; u < w; ++u) {
-        const int x = p[u];
-        z[u] = x < lut ? depth_lut_[x] : (x == kOutsideWord ? 0.0f : fb8 / static_cast<float>(x));
-      }
+      // z = depth_lut_[x] for x < lut, 0 for kOutsideWord, else fb8 / x (SIMD gathers).
+      kernels::depth_row(disp.ptr<std::uint16_t>(v), map.depth_m.ptr<float>(v), w,
+                         depth_lut_.data(), lut, fb8);
     }
   }
 }

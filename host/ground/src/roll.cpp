@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "glasses/ground/roll.hpp"
 
+#include <hwy/cache_control.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -9,6 +11,7 @@
 #include "glasses/ground/obstacle_map.hpp"
 #include "glasses/ground/vdisparity.hpp"
 #include "glasses/stereo/error.hpp"
+#include "ground_kernels.hpp"
 
 namespace glasses::ground {
 
@@ -16,17 +19,6 @@ namespace {
 constexpr double kFix = 65536.0;
 inline std::int32_t to_fix(double x) {
   return static_cast<std::int32_t>(std::lround(x * kFix));
-}
-
-/// One row of the iso-disparity band: for the pixels with w - lo in [0, span], sum[u] += v and
-/// ++count[u]; branch-free, so that the loop vectorises.
-void band_row(const std::uint16_t* __restrict p, int v, int lo, unsigned span,
-              std::int32_t* __restrict sum, std::int32_t* __restrict count, int w) {
-  for (int u = 0; u < w; ++u) {
-    const std::int32_t in = static_cast<unsigned>(p[u] - lo) <= span ? 1 : 0;
-    sum[u] += v & -in;
-    count[u] += in;
-  }
 }
 }  // namespace
 
@@ -41,6 +33,8 @@ void rotate_disparity(const cv::Mat& src, cv::Mat& dst, double angle_rad, double
   const std::int32_t dx_u = to_fix(c), dy_u = to_fix(s);
   const auto* base = src.ptr<std::uint16_t>(0);
   const auto stride = static_cast<std::ptrdiff_t>(src.step1());
+  // Words readable from base: the last row ends at its width.
+  const auto elements = static_cast<std::size_t>((h - 1) * stride + w);
   // Source x = cx + c (u - cx) - s (v - cy), y = cy + s (u - cx) + c (v - cy); +0.5 for rounding.
   // Along a row x and y are linear in u (exact integer steps), so the columns whose source lies
   // inside the frame are one interval, found from both ends; those are copied without bounds
@@ -76,11 +70,23 @@ void rotate_disparity(const cv::Mat& src, cv::Mat& dst, double angle_rad, double
       for (int k = 0; k < rows; ++k) {
         const auto i = static_cast<std::size_t>(k);
         const int u0 = std::max(begin[i], tile), u1 = std::min(end[i], tile + kTile);
-        std::uint16_t* out = dst.ptr<std::uint16_t>(band + k);
-        std::int32_t x = x0[i] + u0 * dx_u, y = y0[i] + u0 * dy_u;
-        for (int u = u0; u < u1; ++u, x += dx_u, y += dy_u) {
-          out[u] = base[static_cast<std::ptrdiff_t>(y >> 16) * stride + (x >> 16)];
+        // The input is read from memory here first (a rotated square per tile, whose rows the
+        // hardware prefetcher does not follow): the next tile's source of this row, ahead.
+        const int next = tile + kTile;
+        if (next >= begin[i] && next < end[i]) {
+          const std::ptrdiff_t at =
+              static_cast<std::ptrdiff_t>((y0[i] + next * dy_u) >> 16) * stride +
+              ((x0[i] + next * dx_u) >> 16);
+          hwy::Prefetch(base + at);
+          if (at + kTile / 2 < static_cast<std::ptrdiff_t>(elements)) {
+            hwy::Prefetch(base + at + kTile / 2);
+          }
         }
+        if (u0 >= u1) continue;
+        // out[u] = base[(y >> 16) stride + (x >> 16)], x and y stepping by dx_u, dy_u (SIMD
+        // permutes or gathers: kernels::rotate_segment).
+        kernels::rotate_segment(base, stride, elements, dst.ptr<std::uint16_t>(band + k), u0, u1,
+                                x0[i] + u0 * dx_u, y0[i] + u0 * dy_u, dx_u, dy_u);
       }
     }
   }
@@ -91,6 +97,9 @@ RollEstimator::RollEstimator(int width, int height, int max_word, double cx, dou
   hist_.assign(static_cast<std::size_t>(max_word), 0);
   col_sum_.assign(width, 0);
   col_count_.assign(width, 0);
+  map_x_.assign(width, 0.0);
+  map_y_.assign(width, 0.0);
+  row_votes_.assign(static_cast<std::size_t>(width) / 2 + 1, 0);
   points_.reserve(width);
   estimator_.reserve(width);
 }
@@ -112,21 +121,46 @@ void RollEstimator::estimate(const cv::Mat& disp, const cv::Mat& prev_labels, do
     const double c = std::cos(-prev_roll), s = std::sin(-prev_roll);
     const double ox = cx_, oy = cy_;
     // The vote is branch-free: ground or not is data, not a pattern the branch predictor learns.
+    // The source of (u, v) is floor(ox + c (u - ox) - s (v - oy) + 0.5) and floor(oy + s (u -
+    // ox) + c (v - oy) + 0.5), evaluated left to right; the column terms ox + c (u - ox) and
+    // oy + s (u - ox) are the same doubles for every row (tabled once per frame), and floor is
+    // the truncation corrected for negative values (exact for the coordinates here, far below
+    // 2^31), which needs no library call on a baseline x86-64 target.
     const auto ground = static_cast<std::uint8_t>(Label::kGround);
+    for (int u = 0; u < width_; u += 2) {
+      map_x_[static_cast<std::size_t>(u)] = ox + c * (u - ox);
+      map_y_[static_cast<std::size_t>(u)] = oy + s * (u - ox);
+    }
+    const auto floor_int = [](double x) {
+      const int t = static_cast<int>(x);
+      return t - static_cast<int>(static_cast<double>(t) > x);
+    };
+    const std::uint8_t* labels = prev_labels.ptr<std::uint8_t>(0);
+    const auto label_step = static_cast<std::ptrdiff_t>(prev_labels.step1());
     for (int v = mode_top; v < mode_bottom; v += 2) {
       const std::uint16_t* p = disp.ptr<std::uint16_t>(v);
+      const double row_x = s * (v - oy), row_y = c * (v - oy);
+      std::uint16_t* row_votes = row_votes_.data();
+      std::size_t n = 0;
       for (int u = 0; u < width_; u += 2) {
         const unsigned w = p[u];
-        if (w - 1u >= limit) continue;
-        const int lu = static_cast<int>(std::floor(ox + c * (u - ox) - s * (v - oy) + 0.5));
-        const int lv = static_cast<int>(std::floor(oy + s * (u - ox) + c * (v - oy) + 0.5));
-        const bool inside = static_cast<unsigned>(lu) < static_cast<unsigned>(width_) &&
-                            static_cast<unsigned>(lv) < static_cast<unsigned>(height_);
-        const bool vote =
-            prev_labels.ptr<std::uint8_t>(inside ? lv : 0)[inside ? lu : 0] == ground && inside;
-        hist_[vote ? w : 0] += vote ? 1u : 0u;
-        votes += vote ? 1 : 0;
+        const unsigned valid = w - 1u < limit ? 1u : 0u;
+        const int lu = floor_int(map_x_[static_cast<std::size_t>(u)] - row_x + 0.5);
+        const int lv = floor_int(map_y_[static_cast<std::size_t>(u)] + row_y + 0.5);
+        const unsigned inside =
+            (static_cast<unsigned>(lu) < static_cast<unsigned>(width_) ? 1u : 0u) &
+            (static_cast<unsigned>(lv) < static_cast<unsigned>(height_) ? 1u : 0u);
+        // Outside: the label at (0, 0), never counted. The row's votes are gathered first (the
+        // word kept when it votes) and counted after the row: no store to the histogram per
+        // pixel that does not vote.
+        const auto keep = -static_cast<int>(inside);
+        const std::ptrdiff_t at = static_cast<std::ptrdiff_t>(lv & keep) * label_step + (lu & keep);
+        const unsigned vote = valid & inside & (labels[at] == ground ? 1u : 0u);
+        row_votes[n] = static_cast<std::uint16_t>(w);
+        n += vote;
       }
+      for (std::size_t k = 0; k < n; ++k) ++hist_[row_votes[k]];
+      votes += static_cast<std::int64_t>(n);
     }
     out.mode_from_previous = votes >= cfg.min_mode_pixels / 4;  // a quarter of the pixels sampled
     if (!out.mode_from_previous) std::fill(hist_.begin(), hist_.end(), 0u);
@@ -170,9 +204,10 @@ void RollEstimator::estimate(const cv::Mat& disp, const cv::Mat& prev_labels, do
   const unsigned span = static_cast<unsigned>(2 * band);
   const int scan_top =
       std::clamp(static_cast<int>(std::lround(cfg.scan_top_fraction * height_)), 0, height_);
-  for (int v = scan_top; v < height_; ++v) {
-    band_row(disp.ptr<std::uint16_t>(v), v, lo, span, col_sum_.data(), col_count_.data(), width_);
-  }
+  // For the pixels of rows [scan_top, height) with w - lo in [0, span]: col_sum_[u] += v and
+  // ++col_count_[u] (SIMD, columns in registers over all rows: kernels::band_rows).
+  kernels::band_rows(disp.ptr<std::uint16_t>(0), static_cast<std::ptrdiff_t>(disp.step1()),
+                     scan_top, height_, width_, lo, span, col_sum_.data(), col_count_.data());
   points_.clear();
   const int max_count = cfg.max_column_count > 0 ? cfg.max_column_count : height_;
   for (int u = 0; u < width_; ++u) {

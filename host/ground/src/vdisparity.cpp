@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "glasses/stereo/error.hpp"
+#include "ground_kernels.hpp"
 
 namespace glasses::ground {
 
@@ -16,6 +17,7 @@ VDisparity::VDisparity(int rows, int max_word, int bin_shift)
   }
   bins_ = ((max_word - 1) >> shift_) + 1;
   hist_.assign(static_cast<std::size_t>(rows_) * bins_, 0);
+  spare_.assign(3 * static_cast<std::size_t>(bins_), 0);
   valid_.assign(rows_, 0);
   bin_lo_.assign(rows_, 0);
   bin_hi_.assign(rows_, 0);
@@ -42,15 +44,31 @@ void VDisparity::compute(const cv::Mat& disparity, int row_begin, int row_end) {
     std::uint16_t* h = hist_.data() + static_cast<std::size_t>(v) * bins_;
     std::memset(h, 0, sizeof(std::uint16_t) * bins_);
     const std::uint16_t* p = disparity.ptr<std::uint16_t>(v);
+    // The number and range of the valid words (SIMD: kernels::valid_range), then four partial
+    // histograms (pixels u mod 4), summed at the end: neighbouring pixels of the ground hit the
+    // same bin, and one histogram would wait for each increment to be stored. Counts are
+    // integers: the sum is the one histogram exactly (the spare ones are zero between rows:
+    // cleared over the occupied bins).
     int valid = 0;
-    unsigned lo = limit + 1, hi = 0;
-    for (int u = 0; u < width; ++u) {
-      const unsigned w = p[u];
-      if (w - 1u < limit) {
-        ++h[w >> shift_];
-        ++valid;
-        lo = std::min(lo, w);
-        hi = std::max(hi, w);
+    unsigned lo = 0, hi = 0;
+    kernels::valid_range(p, width, limit, valid, lo, hi);
+    std::uint16_t* parts[4] = {h, spare_.data(), spare_.data() + bins_, spare_.data() + 2 * bins_};
+    const int shift = shift_;
+    const auto add = [&](std::uint16_t* part, unsigned w) {
+      if (w - 1u < limit) ++part[w >> shift];
+    };
+    int u = 0;
+    for (; u + 4 <= width; u += 4) {
+      add(parts[0], p[u]);
+      add(parts[1], p[u + 1]);
+      add(parts[2], p[u + 2]);
+      add(parts[3], p[u + 3]);
+    }
+    for (; u < width; ++u) add(parts[0], p[u]);
+    if (valid > 0) {
+      for (unsigned b = lo >> shift_; b <= (hi >> shift_); ++b) {
+        h[b] = static_cast<std::uint16_t>(h[b] + parts[1][b] + parts[2][b] + parts[3][b]);
+        parts[1][b] = parts[2][b] = parts[3][b] = 0;
       }
     }
     valid_[v] = valid;

@@ -168,6 +168,7 @@ eval::ScenarioResult evaluate_scenario(const EvaluateArgs& a, const RunConfig& c
   const auto t_start = Clock::now();
   const std::string file = scenario->path.empty() ? scenario->name : scenario->path;
   const bool ground_not_visible = eval::ground_not_visible(*scenario);
+  const double alarm_range_m = scenario->truth.alarm_range_m;
   sim::Renderer renderer(std::move(scenario));
   const bool truth_words = a.engine == "truth";
   AidOptions options;
@@ -188,6 +189,7 @@ eval::ScenarioResult evaluate_scenario(const EvaluateArgs& a, const RunConfig& c
   eval::EvalOptions eval_options;
   eval_options.obstacle_tolerance_m = config.ground.obstacle.obstacle_tolerance_m;
   eval_options.ground_not_visible = ground_not_visible;
+  eval_options.alarm_range_m = alarm_range_m;  // the renderer's truth and the size rule alike
   eval::ScenarioEvaluator evaluator(renderer.name(), aid.geometry(), renderer.fps(), count,
                                     config.feedback, config.stereo.disparities, eval_options);
   eval::ScenarioResult result;
@@ -249,6 +251,15 @@ int run_evaluate(const EvaluateArgs& a) {
       s = std::move(with_size);
     }
     if (!s->truth.regions_given) s = with_aid_regions(std::move(s), config.feedback.regions);
+    // With the ground stage's far region on the map reaches its far limit (3.5 m): what stands
+    // nearer is a correct warning, so the truth's range is at least that (docs/ground.md).
+    const ground::GroundConfig& gc = config.ground;
+    if (gc.map_top_fraction < gc.region_top_fraction &&
+        gc.map_max_distance_m > s->truth.alarm_range_m) {
+      auto farther = std::make_shared<sim::Scenario>(*s);
+      farther->truth.alarm_range_m = gc.map_max_distance_m;
+      s = std::move(farther);
+    }
     bases.push_back(std::move(s));
   }
   std::vector<eval::SweepWalk> sweep;

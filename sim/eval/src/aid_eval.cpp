@@ -394,6 +394,9 @@ void ScenarioEvaluator::add(const sim::SimFrame& frame, const cv::Mat& words,
       // docs/ground.md "Far region"; region_top is the ground line's search region) and the
       // feedback regions' top.
       int top = map.labels.empty() ? region_top : map.region_top;
+      // Standing objects and drop-offs are mapped to the far limit of the frame's plane; the rows
+      // above it (from map.region_top) map only what stands nearer: a hanging object there.
+      if (!o.hanging && !map.labels.empty()) top = std::max(top, ground.map_top_frame);
       const int rows = frame.labels.rows > 0 ? frame.labels.rows : geometry_.height;
       int regions_top = rows;
       for (const feedback::Region& r : feedback_.regions)

@@ -32,11 +32,13 @@ struct FeedbackConfig {
   /// use the fraction.
   std::string hazard_rule = "fraction";
   double alarm_fraction = 0.05;
-  /// The fraction rule's reference area (docs/feedback.md, "Regions"): hazard pixels of the whole
-  /// region are compared with alarm_fraction x its analysed pixels in the rows >= this x height
-  /// (keep it at ground.region_top_fraction), so that regions reaching up into the far rows
-  /// (y0 0) need as many hazard pixels as the lower half did. Regions with y0 >= it: unchanged.
+  /// The fraction rule per distance band (docs/feedback.md, "Regions"): a region's rows >= this x
+  /// height (keep it at ground.region_top_fraction: the ground search region, the near band) are
+  /// judged against alarm_fraction of their own analysed pixels, its rows above it (the far band,
+  /// the ground stage's far region) against alarm_fraction_far of theirs; the region alarms when
+  /// either band does. Regions with y0 >= it (the default lower half): one band, unchanged.
   double alarm_reference_top = 0.5;
+  double alarm_fraction_far = 0.05;  // [0, 1)
   /// Whether kDropOff pixels (stairs down, curb, hole) count as hazard pixels like kObstacle.
   bool dropoff_is_obstacle = true;
   /// Hazards (hazards.hpp): a connected component of hazard pixels is a hazard when it has at
@@ -62,6 +64,10 @@ struct FeedbackConfig {
   double unknown_fraction = 0.5;  // (0, 1]
   int cannot_see_on_frames = 3;   // 1..100
   int cannot_see_off_frames = 5;  // 1..100
+  /// A motor whose region cannot see its ground this frame (the unknown share above) turns on only
+  /// after max(on_frames, this) alarm frames in a row: where the ground is unseen, the hazard
+  /// pixels are mostly the trusted islands of a plain floor, whose alarms last a frame or two.
+  int cannot_see_alarm_on_frames = 3;  // 1..100
   /// The centre distance needs at least this many centre hazard pixels with valid depth.
   int distance_min_pixels = 20;
   /// The centre distance of a frame: this quantile of the horizontal distances (from the wearer's
@@ -102,7 +108,7 @@ struct FeedbackConfig {
   /// message naming the key. Region values are "x0,y0,x1,y1"; booleans true/false/1/0.
   std::string set(std::string_view key, std::string_view value);
   /// All keys understood by set(), for help texts.
-  static const std::array<std::string_view, 35>& keys();
+  static const std::array<std::string_view, 37>& keys();
 };
 
 }  // namespace glasses::feedback

@@ -20,15 +20,28 @@ struct RegionCounts {
   int analysed = 0;  ///< pixels with a label other than kOutside
   int hazard = 0;    ///< kObstacle (+ kDropOff when configured)
   int unknown = 0;   ///< kUnknown: the ground stage cannot tell ground from obstacle there
-  /// The fraction rule's reference area: analysed pixels in the region's rows at or below
-  /// FeedbackConfig::alarm_reference_top (all analysed pixels for a region entirely above it), so
-  /// that a region reaching up into the far rows needs as many hazard pixels as the lower half.
+  /// The near band (FeedbackConfig::alarm_reference_top): the analysed, hazard and kUnknown pixels
+  /// of the region's rows at or below that row (all of them for a region entirely above it). The
+  /// rest of the region is the far band.
   int reference = 0;
+  int reference_hazard = 0;
+  int reference_unknown = 0;
+  [[nodiscard]] int far_analysed() const { return analysed - reference; }
+  [[nodiscard]] int far_hazard() const { return hazard - reference_hazard; }
+  /// kUnknown share of the near band (whether the ground near the wearer can be seen; the far
+  /// band's weak texture far away does not hide it); of the whole region without a near band.
   [[nodiscard]] double unknown_fraction() const {
+    if (reference > 0) return double(reference_unknown) / reference;
     return analysed > 0 ? double(unknown) / analysed : 0.0;
   }
-  /// hazard / reference (hazard pixels of the whole region; may exceed 1 for a tall region).
-  [[nodiscard]] double fraction() const { return reference > 0 ? double(hazard) / reference : 0.0; }
+  /// The near band's hazard fraction.
+  [[nodiscard]] double fraction() const {
+    return reference > 0 ? double(reference_hazard) / reference : 0.0;
+  }
+  /// The far band's hazard fraction (0 without far band).
+  [[nodiscard]] double far_fraction() const {
+    return far_analysed() > 0 ? double(far_hazard()) / far_analysed() : 0.0;
+  }
 };
 
 /// Counts hazard pixels of the three regions; no allocation.
@@ -43,10 +56,13 @@ void count_regions(const FeedbackConfig& config, const ground::ObstacleMap& map,
 /// A drop-off pixel counts at the depth where its ray crosses the ground plane (map.camera.height_m
 /// below the camera; the edge for the nearest of them), when that is nearer than its own depth
 /// (the lower surface beyond the edge).
+/// `band` limits the rows to the centre region's near band (its rows below
+/// `alarm_reference_top`), its far band (the rows above) or neither (the whole region).
 /// Clears `out` first; with the centre region's pixel count reserved it does not allocate.
 /// Returns false (out empty) when the map has no depth or no camera (map.camera.focal_px <= 0).
+enum class CentreBand { kWhole, kNear, kFar };
 bool centre_hazard_distances(const FeedbackConfig& config, const ground::ObstacleMap& map,
-                             std::vector<float>& out);
+                             std::vector<float>& out, CentreBand band = CentreBand::kWhole);
 
 /// The q-quantile (0 <= q <= 1) of `values` by nearest rank below: the element of rank
 /// floor(q (n - 1)) in ascending order. Reorders `values`; NaN when it is empty. No allocation.
@@ -76,7 +92,9 @@ class DistanceFilter {
 class Persistence {
  public:
   Persistence(int on_frames, int off_frames) : on_frames_(on_frames), off_frames_(off_frames) {}
-  bool update(bool alarm);
+  bool update(bool alarm) { return update(alarm, on_frames_); }
+  /// The same with this frame's on-delay (a region that cannot see its ground needs a longer one).
+  bool update(bool alarm, int on_frames);
   [[nodiscard]] bool state() const { return state_; }
   void reset() { state_ = false, run_ = 0; }
 
@@ -95,7 +113,8 @@ struct Decision {
   /// This frame's alarm before persistence: a confirmed hazard (HazardTracker) lies in the region;
   /// for a map without camera, its hazard fraction > alarm_fraction.
   std::array<bool, 3> raw_alarm{};
-  std::array<double, 3> fraction{};  ///< hazard fraction of each region
+  std::array<double, 3> fraction{};      ///< hazard fraction of each region's near band
+  std::array<double, 3> far_fraction{};  ///< and of its far band (0 without one)
   /// Logged and spoken centre distance: horizontal distance from the wearer's feet to the nearest
   /// hazard of the centre region (center_distance_frame_m filtered over the episode's frames).
   std::optional<double> center_distance_m;

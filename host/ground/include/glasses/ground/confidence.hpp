@@ -40,10 +40,10 @@ inline constexpr int kMinSupportSamples = 4;
 ///
 /// The input is what the link carries: CV_16UC1 words = round(8 d), 0 invalid, kOutsideWord
 /// (0xFFFF) outside the frame after the roll rotation. Allocation-free after the first call of a
-/// size. Cost: each pair of samples is compared once (agreement between valid pixels is
-/// symmetric) and the valid samples are counted separably, plain loops the compiler vectorises;
-/// words within the largest tolerance of kOutsideWord (never the engines') take the sample-by-
-/// sample loop. Both give the definition's bytes exactly (test_ground, DisparityConfidence.*).
+/// size. Cost: a SIMD kernel (Highway, dispatched at run time: glasses/ground/kernels.hpp) counts
+/// a row's agreeing and valid samples with the whole window in registers; words within the
+/// largest tolerance of kOutsideWord (never the engines') take the sample-by-sample loop. Both
+/// give the definition's bytes exactly on every target (test_ground, DisparityConfidence.*).
 class DisparityConfidence {
  public:
   /// confidence: CV_8UC1 of the disparity's size (created when needed). Rows >= row_begin hold
@@ -61,11 +61,9 @@ class DisparityConfidence {
                           cv::Mat& confidence);
 
   std::vector<std::uint16_t> padded_;     // (rows + 2r) x (width + 2r), kOutsideWord around
-  std::vector<std::uint16_t> counts_;     // per column of the current row (see compute)
+  std::vector<std::uint16_t> counts_;     // valid samples per column of the current row
+  std::vector<std::uint16_t> agree_;      // agreeing samples per column of the current row
   std::vector<std::uint16_t> tolerance_;  // per row offset of samples, 0 .. radius / step
-  std::vector<std::uint8_t> valid_rows_;  // valid samples of each row's 2n + 1 columns (padded)
-  std::vector<std::uint8_t> agree_;       // agreeing samples per pixel, p excluded (padded)
-  std::vector<std::uint8_t> pair_;        // agreement of one row of sample pairs
 };
 
 }  // namespace glasses::ground

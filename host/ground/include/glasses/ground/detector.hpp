@@ -29,13 +29,14 @@ struct GroundConfig {
   /// The obstacle map covers a taller region than the ground search (docs/ground.md, "Far
   /// region"): rows >= map_top_fraction * height (at most region_top_fraction) whose nominal
   /// ground point lies at most map_max_distance_m ahead (horizontal distance) and has a
-  /// disparity of at least map_min_disparity_px. Rows above that are kOutside. The line fitted on
+  /// disparity of at least map_min_disparity_px. Rows above that (from map_top_fraction * height)
+  /// map only the obstacles nearer than that limit, all else kOutside. The line fitted on
   /// the search region is extrapolated to the rows above it, with a margin growing with the
   /// distance from the search region (ObstacleConfig::line_slope_error).
   /// In each frame the far limits apply to the plane of the line in use (GroundResult::
   /// map_top_frame). Default 0.5: off (the map is the search region). 0 turns the far region on
-  /// (with feedback regions of y0 = 0); not the default yet: the evaluation's truth regions are the
-  /// lower half, so far warnings count as false there (docs/ground.md, "Far region").
+  /// (with feedback regions of y0 = 0); not the default yet: floor noise in the far rows (plain
+  /// floors, the left side) and the spoken distance (docs/ground.md, "Far region").
   double map_top_fraction = 0.5;
   /// The far limit: 3.5 m (the camera senses 1-5 m; beyond 3.5 m the far margin's height
   /// tolerance exceeds 0.27 m at 320x240, and far rows add false alarms: docs/ground.md).
@@ -92,7 +93,7 @@ struct GroundResult {
   /// First labelled row of this frame's map (>= map_top()): the far limits (map_max_distance_m,
   /// map_min_disparity_px) applied to the plane of the line in use, so that a head pitched up does
   /// not map ground beyond the far limit (docs/ground.md, "Far region"). Rows in
-  /// [map_top(), map_top_frame) are kOutside.
+  /// [scan_top(), map_top_frame) map only the obstacles nearer than the limit (else kOutside).
   int map_top_frame = 0;
   RansacStats ground_stats;
   RansacStats roll_stats;
@@ -122,6 +123,10 @@ class GroundDetector {
   /// ObstacleMap's region_top). Per frame the labelled rows may start lower
   /// (GroundResult::map_top_frame).
   int map_top() const { return map_top_; }
+  /// First row of the obstacle map (the ObstacleMap's region_top): map_top_fraction x height, at
+  /// most map_top(). Rows in [scan_top(), map_top_frame) see the ground beyond the far limit:
+  /// there only kObstacle nearer than the limit is mapped, every other pixel is kOutside.
+  int scan_top() const { return scan_top_; }
   /// Forget the previous frame (line, labels) and reseed the generator.
   void reset();
 
@@ -133,6 +138,7 @@ class GroundDetector {
   int max_word_;
   int region_top_;
   int map_top_;
+  int scan_top_;
   int rotate_top_ = 0;        // first row of the rotated frame any stage reads
   int first_rotate_top_ = 0;  // and with the second roll pass reading the first rotation too
   int cell_radius_bins_;

@@ -80,8 +80,13 @@ class ObstacleMapper {
   /// the principal point; 0 = not rotated), for the left-border band of the input.
   /// fit_top: first row of the region the line was fitted on (rows above it are extrapolated and
   /// get the wider margin); < 0: region_top.
+  /// far_limit_row: rows in [region_top, far_limit_row) see the ground beyond the far limit
+  /// (docs/ground.md, "Far region"): there only what stands nearer than the limit row's ground
+  /// point is labelled (kObstacle where the word exceeds that row's obstacle threshold, with the
+  /// margin of its own row), every other pixel is kOutside; < 0: region_top (no such rows).
   void build(const cv::Mat& disparity, int region_top, const GroundLine& line, double height_m,
-             const ObstacleConfig& cfg, ObstacleMap& map, double roll_rad = 0.0, int fit_top = -1);
+             const ObstacleConfig& cfg, ObstacleMap& map, double roll_rad = 0.0, int fit_top = -1,
+             int far_limit_row = -1);
 
   /// Per-row thresholds of the last build (words): obstacle if w > obstacle_word, drop-off if
   /// w < dropoff_word.

@@ -70,6 +70,8 @@ class RollEstimator {
   std::vector<std::uint32_t> hist_;
   std::vector<std::int32_t> col_sum_;  // sums of rows (< height^2 / 2)
   std::vector<std::int32_t> col_count_;
+  std::vector<double> map_x_, map_y_;     // per column: the previous frame's x and y terms
+  std::vector<std::uint16_t> row_votes_;  // words of one row's previous-ground votes
   std::vector<WeightedPoint> points_;
   RobustEstimator<LineModel> estimator_;
 };

@@ -59,7 +59,8 @@ class VDisparity {
   int bins_;
   int row_begin_ = 0;
   int row_end_ = 0;
-  std::vector<std::uint16_t> hist_;  // rows x bins
+  std::vector<std::uint16_t> hist_;   // rows x bins
+  std::vector<std::uint16_t> spare_;  // 3 x bins: three more partial histograms of a row
   std::vector<int> valid_;
   std::vector<int> bin_lo_, bin_hi_;  // occupied bin range per row
 };
