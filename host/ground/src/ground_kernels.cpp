@@ -51,6 +51,20 @@ namespace glasses::ground::kernels::HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 using namespace glasses::ground::kernels::detail;
 
+// Runs block(u) on the columns [0, w) in vectors of `lanes`; the last vector overlaps the one
+// before it (the same columns again, which every block here writes identically). Returns the
+// first column left to a scalar loop: w, or 0 when the row is narrower than a vector.
+template <class Block>
+int VectorColumns(int w, int lanes, const Block& block) {
+  int u = 0;
+  for (; u + lanes <= w; u += lanes) block(u);
+  if (u < w && w >= lanes) {
+    block(w - lanes);
+    u = w;
+  }
+  return u;
+}
+
 void ConfidenceCounts(const std::uint16_t* p, std::ptrdiff_t pw, int w, int n, int step,
                       const std::uint16_t* tolerance, std::uint16_t* agree,
                       std::uint16_t* samples) {
@@ -101,12 +115,7 @@ void LabelRow(const std::uint16_t* p, const std::uint8_t* conf, std::uint8_t* ou
     l = hn::IfThenElse(hn::Eq(x, outside), out_label, l);
     hn::StoreU(hn::DemoteTo(d8, hn::BitCast(di, l)), d8, out + u);
   };
-  int u = 0;
-  for (; u + lanes <= w; u += lanes) block(u);
-  if (u < w && w >= lanes) {  // the last vector overlaps the previous one (same bytes again)
-    block(w - lanes);
-    u = w;
-  }
+  int u = VectorColumns(w, lanes, block);
   for (; u < w; ++u) {
     const std::uint16_t x = p[u];
     std::uint8_t l = x > obstacle_word ? kObs : kGnd;
@@ -136,12 +145,7 @@ void DepthRow(const std::uint16_t* p, float* z, int w, const float* lut, int lut
       for (int k = u; k < u + lanes; ++k) scalar(k);  // kOutsideWord or a word beyond the table
     }
   };
-  int u = 0;
-  for (; u + lanes <= w; u += lanes) block(u);
-  if (u < w && w >= lanes) {  // the last vector overlaps the previous one (same values again)
-    block(w - lanes);
-    u = w;
-  }
+  int u = VectorColumns(w, lanes, block);
   for (; u < w; ++u) scalar(u);
 }
 
@@ -279,12 +283,7 @@ void WindowCount(const std::uint8_t* const* rows, int count, int w, std::uint8_t
     hn::StoreU(hn::IfThenElseZero(hn::Eq(hn::SaturatedSub(vneed, sum), hn::Zero(d)), one), d,
                out + u);
   };
-  int u = 0;
-  for (; u + lanes <= w; u += lanes) block(u);
-  if (u < w && w >= lanes) {  // the last vector overlaps the previous one (same bytes again)
-    block(w - lanes);
-    u = w;
-  }
+  int u = VectorColumns(w, lanes, block);
   for (; u < w; ++u) {
     std::uint8_t sum = 0;
     for (int k = 0; k < count; ++k) sum = static_cast<std::uint8_t>(sum + rows[k][u]);
