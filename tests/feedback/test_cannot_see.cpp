@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <vector>
 
 #include "glasses/feedback/feedback.hpp"
 
@@ -143,6 +144,73 @@ TEST(CannotSee, AlarmBurstsWhereTheGroundIsUnseenNeedTheLongerOnDelay) {
   FeedbackConfig slow = c;
   slow.on_frames = 4;
   EXPECT_EQ(centre_motor(slow, 24, "0111111000000"), "0000111111000");
+}
+
+TEST(CannotSee, DropOffsWhereTheGroundIsUnseenAreNoHazard) {
+  // A plain floor (README, the sweep's plain walks): 24 of 30 rows of the centre unknown, and
+  // 3 rows (10 %) of "drop-off" islands, the low mismatches of the floor that is not seen.
+  ObstacleMap m = centre_map(24, 0);
+  m.labels(cv::Rect(30, kH / 2 + 24, 30, 3)).setTo(static_cast<int>(Label::kDropOff));
+  const FeedbackConfig c = immediate();
+  std::array<RegionCounts, 3> counts;
+  count_regions(c, m, counts);
+  EXPECT_EQ(counts[1].dropoff, 90);
+  EXPECT_EQ(counts[1].reference_dropoff, 90);
+  EXPECT_EQ(counts[1].hazard, 0) << "a band that cannot see its ground has no drop-off hazard";
+  EXPECT_FALSE(band_visibility(counts[1], c.unknown_fraction).near);
+  Feedback fb(c);
+  Decision d;
+  for (int f = 0; f < 6; ++f) d = fb.update(m, 50.0 * f);
+  EXPECT_FALSE(d.motors[1]);
+  EXPECT_TRUE(d.cannot_see[1]) << "the region gives the cue instead";
+  // Obstacles there still alarm (something stands in front of the unseen ground).
+  ObstacleMap standing = centre_map(24, 3);
+  count_regions(c, standing, counts);
+  EXPECT_EQ(counts[1].hazard, 90);
+  Feedback fb2(c);
+  for (int f = 0; f < 6; ++f) d = fb2.update(standing, 50.0 * f);
+  EXPECT_TRUE(d.motors[1]);
+  // Where the ground is seen (12 rows unknown: 40 %) the same drop-offs are hazards.
+  ObstacleMap seen = centre_map(12, 0);
+  seen.labels(cv::Rect(30, kH / 2 + 12, 30, 3)).setTo(static_cast<int>(Label::kDropOff));
+  count_regions(c, seen, counts);
+  EXPECT_EQ(counts[1].hazard, 90);
+  EXPECT_TRUE(band_visibility(counts[1], c.unknown_fraction).near);
+  Feedback fb3(c);
+  for (int f = 0; f < 6; ++f) d = fb3.update(seen, 50.0 * f);
+  EXPECT_TRUE(d.motors[1]);
+}
+
+TEST(CannotSee, EachDistanceBandJudgesItsOwnDropOffs) {
+  // Full-height regions (the far region on): rows 0-29 the far band, 30-59 the near band.
+  FeedbackConfig c = immediate();
+  for (Region& r : c.regions) r.y0 = 0.0;
+  ObstacleMap m = ground_map();
+  m.labels.rowRange(0, kH / 2).setTo(static_cast<int>(Label::kGround));
+  m.region_top = 0;
+  // The far band a plain floor with drop-off islands, the near band seen with a drop-off edge.
+  m.labels(cv::Rect(30, 0, 30, 24)).setTo(static_cast<int>(Label::kUnknown));
+  m.labels(cv::Rect(30, 24, 30, 3)).setTo(static_cast<int>(Label::kDropOff));
+  m.labels(cv::Rect(30, 50, 30, 2)).setTo(static_cast<int>(Label::kDropOff));
+  std::array<RegionCounts, 3> counts;
+  count_regions(c, m, counts);
+  const BandVisibility seen = band_visibility(counts[1], c.unknown_fraction);
+  EXPECT_TRUE(seen.near);
+  EXPECT_FALSE(seen.far);
+  EXPECT_NEAR(counts[1].far_unknown_fraction(), 0.8, 1e-12);
+  EXPECT_EQ(counts[1].dropoff, 150);
+  EXPECT_EQ(counts[1].reference_hazard, 60);
+  EXPECT_EQ(counts[1].far_hazard(), 0);
+  // The centre distance takes the same pixels: the far band's drop-offs are not among them.
+  m.depth_m = cv::Mat(kH, kW, CV_32FC1, cv::Scalar(2.0f));
+  m.camera.focal_px = 80;
+  m.camera.cx = kW / 2.0;
+  m.camera.cy = kH / 2.0;
+  std::vector<float> out;
+  ASSERT_TRUE(centre_hazard_distances(c, m, out, CentreBand::kWhole, seen));
+  EXPECT_EQ(out.size(), 60u);
+  ASSERT_TRUE(centre_hazard_distances(c, m, out, CentreBand::kWhole));
+  EXPECT_EQ(out.size(), 150u) << "without the visibility every drop-off pixel counts";
 }
 
 TEST(CannotSee, GroundNotVisibleIsSpokenOnceWhenTheCueStarts) {

@@ -25,6 +25,13 @@ int near_band_top(const FeedbackConfig& config, int y0, int y1, int rows) {
   return reference_row < y1 ? std::max(y0, reference_row) : y0;
 }
 
+BandVisibility band_visibility(const RegionCounts& c, double unknown_fraction) {
+  BandVisibility v;
+  v.near = !c.cannot_see(unknown_fraction);
+  v.far = !(c.far_analysed() > 0 && c.far_unknown_fraction() >= unknown_fraction);
+  return v;
+}
+
 void count_regions(const FeedbackConfig& config, const ground::ObstacleMap& map,
                    std::array<RegionCounts, 3>& out) {
   detail::check_map(map);
@@ -33,35 +40,47 @@ void count_regions(const FeedbackConfig& config, const ground::ObstacleMap& map,
   const auto dropoff = static_cast<std::uint8_t>(ground::Label::kDropOff);
   const auto outside = static_cast<std::uint8_t>(ground::Label::kOutside);
   const auto unknown = static_cast<std::uint8_t>(ground::Label::kUnknown);
-  const bool count_dropoff = config.dropoff_is_obstacle;
   for (std::size_t i = 0; i < 3; ++i) {
     const Region& r = config.regions[i];
     const int x0 = scale(r.x0, labels.cols), x1 = scale(r.x1, labels.cols);
     const int y0 = scale(r.y0, labels.rows), y1 = scale(r.y1, labels.rows);
     const int reference_top = near_band_top(config, y0, y1, labels.rows);
     RegionCounts c;
+    int obstacles = 0, reference_obstacles = 0;
     for (int y = y0; y < y1; ++y) {
       const std::uint8_t* l = labels.ptr<std::uint8_t>(y);
-      const int analysed_before = c.analysed, hazard_before = c.hazard, unknown_before = c.unknown;
+      int analysed = 0, obstacle_row = 0, unknown_row = 0, dropoff_row = 0;
       for (int x = x0; x < x1; ++x) {
         const std::uint8_t v = l[x];
-        if (v == outside) continue;
-        ++c.analysed;
-        if (v == obstacle || (count_dropoff && v == dropoff)) ++c.hazard;
-        if (v == unknown) ++c.unknown;
+        analysed += v != outside;
+        obstacle_row += v == obstacle;
+        unknown_row += v == unknown;
+        dropoff_row += v == dropoff;
       }
+      c.analysed += analysed;
+      obstacles += obstacle_row;
+      c.unknown += unknown_row;
+      c.dropoff += dropoff_row;
       if (y >= reference_top) {
-        c.reference += c.analysed - analysed_before;
-        c.reference_hazard += c.hazard - hazard_before;
-        c.reference_unknown += c.unknown - unknown_before;
+        c.reference += analysed;
+        reference_obstacles += obstacle_row;
+        c.reference_unknown += unknown_row;
+        c.reference_dropoff += dropoff_row;
       }
     }
+    // Drop-offs count where their band sees its ground (docs/feedback.md, "Cannot see").
+    const BandVisibility seen = band_visibility(c, config.unknown_fraction);
+    const bool dropoffs = config.dropoff_is_obstacle;
+    const int near_dropoffs = dropoffs && seen.near ? c.reference_dropoff : 0;
+    const int far_dropoffs = dropoffs && seen.far ? c.dropoff - c.reference_dropoff : 0;
+    c.reference_hazard = reference_obstacles + near_dropoffs;
+    c.hazard = obstacles + near_dropoffs + far_dropoffs;
     out[i] = c;
   }
 }
 
 bool centre_hazard_distances(const FeedbackConfig& config, const ground::ObstacleMap& map,
-                             std::vector<float>& out, CentreBand band) {
+                             std::vector<float>& out, CentreBand band, BandVisibility seen) {
   out.clear();
   const cv::Mat& labels = map.labels;
   const cv::Mat& depth = map.depth_m;
@@ -72,7 +91,6 @@ bool centre_hazard_distances(const FeedbackConfig& config, const ground::Obstacl
   }
   const auto obstacle = static_cast<std::uint8_t>(ground::Label::kObstacle);
   const auto dropoff = static_cast<std::uint8_t>(ground::Label::kDropOff);
-  const bool count_dropoff = config.dropoff_is_obstacle;
   const Region& r = config.regions[kCentre];
   const int x0 = scale(r.x0, labels.cols), x1 = scale(r.x1, labels.cols);
   const int top = scale(r.y0, labels.rows), bottom = scale(r.y1, labels.rows);
@@ -84,6 +102,7 @@ bool centre_hazard_distances(const FeedbackConfig& config, const ground::Obstacl
   for (int y = y0; y < y1; ++y) {
     const std::uint8_t* l = labels.ptr<std::uint8_t>(y);
     const float* z = depth.ptr<float>(y);
+    const bool count_dropoff = config.dropoff_is_obstacle && (y >= near_top ? seen.near : seen.far);
     // Per unit depth: forward = cos(tilt) - (v - cy) sin(tilt) / f, lateral = (u - cx) / f.
     const auto forward = static_cast<float>(cos_t - (y - cam.cy) * inv_f * sin_t);
     const float forward2 = forward * forward;
@@ -176,7 +195,7 @@ void CannotSeeCue::reset() {
 void CannotSeeCue::update(const std::array<RegionCounts, 3>& counts, double t_ms, Decision& d) {
   for (std::size_t i = 0; i < 3; ++i) {
     d.unknown_fraction[i] = counts[i].unknown_fraction();
-    const bool blind = counts[i].analysed > 0 && d.unknown_fraction[i] >= unknown_fraction_;
+    const bool blind = counts[i].cannot_see(unknown_fraction_);
     // A confirmed obstacle in the part of the region that can be seen still alarms and wins: the
     // region shows its motor, not the cue (a missed obstacle is the worst failure).
     d.cannot_see[i] = state_[i].update(blind) && !d.motors[i];
@@ -241,8 +260,7 @@ Decision Feedback::update(const ground::ObstacleMap& map, double t_ms) {
     // Where the region cannot see its ground this frame, its hazard pixels are mostly the
     // trusted islands of a plain floor, whose alarms last a frame or two: a longer on-delay
     // (docs/feedback.md, "Cannot see"). A seen obstacle persists and still turns the motor on.
-    const bool blind =
-        counts_[i].analysed > 0 && counts_[i].unknown_fraction() >= config_.unknown_fraction;
+    const bool blind = counts_[i].cannot_see(config_.unknown_fraction);
     d.motors[i] = persistence_[i].update(
         d.raw_alarm[i], blind ? std::max(config_.on_frames, config_.cannot_see_alarm_on_frames)
                               : config_.on_frames);
@@ -261,7 +279,8 @@ Decision Feedback::update(const ground::ObstacleMap& map, double t_ms) {
       : centre.far_analysed() > 0 && d.far_fraction[kCentre] > config_.alarm_fraction_far
           ? CentreBand::kFar
           : CentreBand::kWhole;
-  if (centre_hazard_distances(config_, map, distances_, band) &&
+  if (centre_hazard_distances(config_, map, distances_, band,
+                              band_visibility(centre, config_.unknown_fraction)) &&
       static_cast<int>(distances_.size()) >= config_.distance_min_pixels) {
     d.center_distance_frame_m = low_quantile(distances_, config_.distance_percentile);
   }

@@ -61,6 +61,7 @@ struct FeedbackConfig {
   /// "Cannot see" (docs/feedback.md, "Cannot see"): a region whose kUnknown pixels are at least
   /// this share of its analysed pixels cannot see its ground this frame; the cue turns on after
   /// cannot_see_on_frames such frames in a row and off after cannot_see_off_frames frames without.
+  /// A distance band with this share of kUnknown pixels has no drop-off hazards.
   double unknown_fraction = 0.5;  // (0, 1]
   int cannot_see_on_frames = 3;   // 1..100
   int cannot_see_off_frames = 5;  // 1..100

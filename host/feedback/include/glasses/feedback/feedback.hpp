@@ -18,21 +18,36 @@ namespace glasses::feedback {
 /// Hazard pixel counts of one region in one frame.
 struct RegionCounts {
   int analysed = 0;  ///< pixels with a label other than kOutside
-  int hazard = 0;    ///< kObstacle (+ kDropOff when configured)
-  int unknown = 0;   ///< kUnknown: the ground stage cannot tell ground from obstacle there
-  /// The near band (FeedbackConfig::alarm_reference_top): the analysed, hazard and kUnknown pixels
-  /// of the region's rows at or below that row (all of them for a region entirely above it). The
-  /// rest of the region is the far band.
+  /// kObstacle, + kDropOff when configured, except the kDropOff pixels of a band that cannot see
+  /// its ground (band_visibility: a drop-off is a surface below a ground that is not seen there;
+  /// docs/feedback.md, "Cannot see").
+  int hazard = 0;
+  int unknown = 0;  ///< kUnknown: the ground stage cannot tell ground from obstacle there
+  int dropoff = 0;  ///< kDropOff pixels, counted as hazards or not
+  /// The near band (FeedbackConfig::alarm_reference_top): the analysed, hazard, kUnknown and
+  /// kDropOff pixels of the region's rows at or below that row (all of them for a region entirely
+  /// above it). The rest of the region is the far band.
   int reference = 0;
   int reference_hazard = 0;
   int reference_unknown = 0;
+  int reference_dropoff = 0;
   [[nodiscard]] int far_analysed() const { return analysed - reference; }
   [[nodiscard]] int far_hazard() const { return hazard - reference_hazard; }
+  [[nodiscard]] int far_unknown() const { return unknown - reference_unknown; }
   /// kUnknown share of the near band (whether the ground near the wearer can be seen; the far
   /// band's weak texture far away does not hide it); of the whole region without a near band.
   [[nodiscard]] double unknown_fraction() const {
     if (reference > 0) return double(reference_unknown) / reference;
     return analysed > 0 ? double(unknown) / analysed : 0.0;
+  }
+  /// Whether the region cannot see its ground: it has analysed pixels and unknown_fraction() is
+  /// at least `share` (FeedbackConfig::unknown_fraction).
+  [[nodiscard]] bool cannot_see(double share) const {
+    return analysed > 0 && unknown_fraction() >= share;
+  }
+  /// kUnknown share of the far band (0 without far band).
+  [[nodiscard]] double far_unknown_fraction() const {
+    return far_analysed() > 0 ? double(far_unknown()) / far_analysed() : 0.0;
   }
   /// The near band's hazard fraction.
   [[nodiscard]] double fraction() const {
@@ -43,6 +58,15 @@ struct RegionCounts {
     return far_analysed() > 0 ? double(far_hazard()) / far_analysed() : 0.0;
   }
 };
+
+/// Whether each band of a region sees its ground: the near band where the region does not
+/// cannot_see(unknown_fraction) (the cue's test), the far band where its own kUnknown share is
+/// below unknown_fraction (a band without analysed pixels sees).
+struct BandVisibility {
+  bool near = true;
+  bool far = true;
+};
+[[nodiscard]] BandVisibility band_visibility(const RegionCounts& c, double unknown_fraction);
 
 /// Counts hazard pixels of the three regions; no allocation.
 /// Throws glasses::Error when the map's labels are not CV_8UC1 or depth_m is neither empty nor
@@ -57,12 +81,14 @@ void count_regions(const FeedbackConfig& config, const ground::ObstacleMap& map,
 /// below the camera; the edge for the nearest of them), when that is nearer than its own depth
 /// (the lower surface beyond the edge).
 /// `band` limits the rows to the centre region's near band (its rows below
-/// `alarm_reference_top`), its far band (the rows above) or neither (the whole region).
+/// `alarm_reference_top`), its far band (the rows above) or neither (the whole region); drop-off
+/// pixels count only in the bands that `seen` says see their ground (count_regions' rule).
 /// Clears `out` first; with the centre region's pixel count reserved it does not allocate.
 /// Returns false (out empty) when the map has no depth or no camera (map.camera.focal_px <= 0).
 enum class CentreBand { kWhole, kNear, kFar };
 bool centre_hazard_distances(const FeedbackConfig& config, const ground::ObstacleMap& map,
-                             std::vector<float>& out, CentreBand band = CentreBand::kWhole);
+                             std::vector<float>& out, CentreBand band = CentreBand::kWhole,
+                             BandVisibility seen = {});
 
 /// The q-quantile (0 <= q <= 1) of `values` by nearest rank below: the element of rank
 /// floor(q (n - 1)) in ascending order. Reorders `values`; NaN when it is empty. No allocation.
