@@ -9,8 +9,8 @@ add_library(glasses_ground
   src/obstacle.cpp
   src/roll.cpp
   src/vdisparity.cpp)
-# Only the header-only parts of glasses_stereo are used (error.hpp, disparity.hpp): take its include
-# directories without linking its compiled code.
+# Only the header-only parts of glasses_stereo are used (error.hpp, disparity.hpp,
+# simd_dispatch.hpp): take its include directories without linking its compiled code.
 # src: ground_kernels.cpp includes itself once per Highway target (HWY_TARGET_INCLUDE), as
 # host/stereo's fast_kernels.cpp does; the kernels dispatch at run time (docs/ground.md, "Cost").
 target_include_directories(glasses_ground PUBLIC include

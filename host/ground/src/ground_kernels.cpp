@@ -300,9 +300,7 @@ HWY_AFTER_NAMESPACE();
 
 #if HWY_ONCE
 #include "glasses/ground/kernels.hpp"
-#if HWY_ARCH_ARM_V7 && (HWY_TARGETS & HWY_NEON)
-#include <sys/auxv.h>
-#endif
+#include "glasses/stereo/simd_dispatch.hpp"
 
 namespace glasses::ground {
 namespace kernels {
@@ -316,74 +314,54 @@ HWY_EXPORT(ValidRange);
 HWY_EXPORT(WindowCount);
 HWY_EXPORT(TargetName);
 
-// armv7 (armhf, built with -mfpu=neon): Debian's libhwy 1.0.3 never reports NEON there (its
-// detection misses HWCAP_NEON; the fast engine's fast_kernels.cpp, "stage: dispatch", has the
-// whole story), so the kernels take their NEON code themselves when the kernel reports NEON, as
-// the Cortex-A9 does (integer lanes only: no VFPv4 instruction, tests/deploy/test_arm.sh). A
-// target a test forces (hwy::SetSupportedTargetsForTest: one target) is taken as it is.
-#if HWY_ARCH_ARM_V7 && (HWY_TARGETS & HWY_NEON)
-namespace {
-bool NeonThatHighwayMissed() {
-  static const bool cpu_has_neon = (getauxval(AT_HWCAP) & HWCAP_ARM_NEON) != 0;
-  const std::int64_t targets = hwy::SupportedTargets();
-  const std::int64_t portable = HWY_SCALAR | HWY_EMU128;
-  return cpu_has_neon && (targets & HWY_NEON) == 0 && (targets & portable) == portable;
-}
-}  // namespace
-#define GLASSES_GROUND_DISPATCH(FUNC) \
-  (NeonThatHighwayMissed() ? &N_NEON::FUNC : &HWY_DYNAMIC_DISPATCH(FUNC))
-#else
-#define GLASSES_GROUND_DISPATCH(FUNC) (&HWY_DYNAMIC_DISPATCH(FUNC))
-#endif
+// Each kernel through GLASSES_SIMD_DISPATCH (glasses/stereo/simd_dispatch.hpp), as the fast
+// engine's: Highway's dynamic dispatch, and on armv7 the NEON code that Debian's libhwy does not
+// report.
 
 void confidence_counts(const std::uint16_t* p, std::ptrdiff_t pw, int w, int n, int step,
                        const std::uint16_t* tolerance, std::uint16_t* agree,
                        std::uint16_t* samples) {
-  (*GLASSES_GROUND_DISPATCH(ConfidenceCounts))(p, pw, w, n, step, tolerance, agree, samples);
+  (*GLASSES_SIMD_DISPATCH(ConfidenceCounts))(p, pw, w, n, step, tolerance, agree, samples);
 }
 
 void label_row(const std::uint16_t* p, const std::uint8_t* conf, std::uint8_t* out, int w,
                std::uint16_t obstacle_word, std::uint16_t drop_word, std::uint8_t min_confidence) {
-  (*GLASSES_GROUND_DISPATCH(LabelRow))(p, conf, out, w, obstacle_word, drop_word, min_confidence);
+  (*GLASSES_SIMD_DISPATCH(LabelRow))(p, conf, out, w, obstacle_word, drop_word, min_confidence);
 }
 
 void depth_row(const std::uint16_t* p, float* z, int w, const float* lut, int lut_size, float fb8) {
-  (*GLASSES_GROUND_DISPATCH(DepthRow))(p, z, w, lut, lut_size, fb8);
+  (*GLASSES_SIMD_DISPATCH(DepthRow))(p, z, w, lut, lut_size, fb8);
 }
 
 void rotate_segment(const std::uint16_t* base, std::ptrdiff_t stride, std::size_t elements,
                     std::uint16_t* out, int u0, int u1, std::int32_t x0, std::int32_t y0,
                     std::int32_t dx, std::int32_t dy) {
-  (*GLASSES_GROUND_DISPATCH(RotateSegment))(base, stride, elements, out, u0, u1, x0, y0, dx, dy);
+  (*GLASSES_SIMD_DISPATCH(RotateSegment))(base, stride, elements, out, u0, u1, x0, y0, dx, dy);
 }
 
 void band_rows(const std::uint16_t* frame, std::ptrdiff_t stride, int v0, int v1, int w, int lo,
                unsigned span, std::int32_t* sum, std::int32_t* count) {
-  (*GLASSES_GROUND_DISPATCH(BandRows))(frame, stride, v0, v1, w, lo, span, sum, count);
+  (*GLASSES_SIMD_DISPATCH(BandRows))(frame, stride, v0, v1, w, lo, span, sum, count);
 }
 
 void valid_range(const std::uint16_t* p, int w, unsigned limit, int& count, unsigned& lo,
                  unsigned& hi) {
-  (*GLASSES_GROUND_DISPATCH(ValidRange))(p, w, limit, count, lo, hi);
+  (*GLASSES_SIMD_DISPATCH(ValidRange))(p, w, limit, count, lo, hi);
 }
 
 void window_count(const std::uint8_t* const* rows, int count, int w, std::uint8_t need,
                   std::uint8_t* out) {
-  (*GLASSES_GROUND_DISPATCH(WindowCount))(rows, count, w, need, out);
+  (*GLASSES_SIMD_DISPATCH(WindowCount))(rows, count, w, need, out);
 }
 
 const char* active_target() {
-  return (*GLASSES_GROUND_DISPATCH(TargetName))();
+  return (*GLASSES_SIMD_DISPATCH(TargetName))();
 }
 
 }  // namespace kernels
 
 std::vector<std::int64_t> kernel_targets() {
-  std::vector<std::int64_t> targets = hwy::SupportedAndGeneratedTargets();
-#if HWY_ARCH_ARM_V7 && (HWY_TARGETS & HWY_NEON)
-  if (kernels::NeonThatHighwayMissed()) targets.insert(targets.begin(), HWY_NEON);
-#endif
-  return targets;
+  return simd::dispatch_targets();
 }
 
 const char* kernel_target() {
@@ -391,5 +369,4 @@ const char* kernel_target() {
 }
 
 }  // namespace glasses::ground
-#undef GLASSES_GROUND_DISPATCH
 #endif  // HWY_ONCE

@@ -1092,9 +1092,7 @@ const char* TargetName() {
 HWY_AFTER_NAMESPACE();
 
 #if HWY_ONCE
-#if HWY_ARCH_ARM_V7 && (HWY_TARGETS & HWY_NEON)
-#include <sys/auxv.h>
-#endif
+#include "glasses/stereo/simd_dispatch.hpp"
 
 namespace glasses::stereo::fast {
 
@@ -1104,55 +1102,29 @@ HWY_EXPORT(ClearPaths);
 HWY_EXPORT(TargetName);
 
 // stage: dispatch
-// armv7 (armhf, built with -mfpu=neon): Debian's libhwy 1.0.3 never reports NEON there. Its
-// detection tests HWCAP_NEON, which only <asm/hwcap.h> defines and its targets.cc does not include
-// (later Highway includes it, "see #1199"), so hwy::SupportedTargets() is its two portable targets
-// (SCALAR | EMU128) on every armv7 CPU. The engine then takes its compiled NEON kernels itself when
-// the kernel reports NEON (AT_HWCAP & HWCAP_ARM_NEON), as the Cortex-A9 does. They need no VFPv4
-// although Highway compiles them with +neon-vfpv4: integer lanes only (tests/deploy/test_arm.sh
-// fails if the armhf program's NEON code holds a VFPv4 or half-precision instruction). A target a
-// test forces (hwy::SetSupportedTargetsForTest: one target) is taken as it is. Decided on every
-// call, so that such a change counts at once: one hwy::SupportedTargets() (an auxv scan) per row.
-#if HWY_ARCH_ARM_V7 && (HWY_TARGETS & HWY_NEON)
-namespace {
-bool NeonThatHighwayMissed() {
-  static const bool cpu_has_neon = (getauxval(AT_HWCAP) & HWCAP_ARM_NEON) != 0;
-  const std::int64_t targets = hwy::SupportedTargets();
-  const std::int64_t portable = HWY_SCALAR | HWY_EMU128;
-  return cpu_has_neon && (targets & HWY_NEON) == 0 && (targets & portable) == portable;
-}
-}  // namespace
-#define GLASSES_DISPATCH(FUNC) \
-  (NeonThatHighwayMissed() ? &N_NEON::FUNC : &HWY_DYNAMIC_DISPATCH(FUNC))
-#else
-#define GLASSES_DISPATCH(FUNC) (&HWY_DYNAMIC_DISPATCH(FUNC))
-#endif
+// Each kernel through GLASSES_SIMD_DISPATCH (glasses/stereo/simd_dispatch.hpp): Highway's
+// dynamic dispatch, and on armv7 the NEON code that Debian's libhwy does not report.
 
 void process_row(const Params& p, const Shared& sh, Scratch& s, int y) {
-  (*GLASSES_DISPATCH(ProcessRow))(p, sh, s, y);
+  (*GLASSES_SIMD_DISPATCH(ProcessRow))(p, sh, s, y);
 }
 
 void median_rows(const Params& p, const std::uint16_t* src, std::size_t src_stride,
                  std::uint16_t* dst, std::size_t dst_stride, int y0, int y1) {
-  (*GLASSES_DISPATCH(MedianRows))(p, src, src_stride, dst, dst_stride, y0, y1);
+  (*GLASSES_SIMD_DISPATCH(MedianRows))(p, src, src_stride, dst, dst_stride, y0, y1);
 }
 
 void clear_paths(const Params& p, const Shared& sh, std::size_t s0, std::size_t s1) {
-  (*GLASSES_DISPATCH(ClearPaths))(p, sh, s0, s1);
+  (*GLASSES_SIMD_DISPATCH(ClearPaths))(p, sh, s0, s1);
 }
 
 const char* active_target_name() {
-  return (*GLASSES_DISPATCH(TargetName))();
+  return (*GLASSES_SIMD_DISPATCH(TargetName))();
 }
 
 std::vector<std::int64_t> compiled_targets() {
-  std::vector<std::int64_t> targets = hwy::SupportedAndGeneratedTargets();
-#if HWY_ARCH_ARM_V7 && (HWY_TARGETS & HWY_NEON)
-  if (NeonThatHighwayMissed()) targets.insert(targets.begin(), HWY_NEON);
-#endif
-  return targets;
+  return simd::dispatch_targets();
 }
-#undef GLASSES_DISPATCH
 
 }  // namespace glasses::stereo::fast
 #endif  // HWY_ONCE
