@@ -179,4 +179,29 @@ TEST_F(SimEvaluate, TruthRegionsFollowTheAidsRegionsUnlessTheScenarioSetsThem) {
   EXPECT_EQ(named, lower_half);
 }
 
+TEST_F(SimEvaluate, TruthRangeReachesTheFarRegionsLimit) {
+  // A box 3.1-3.4 m ahead: beyond the truth's default 3 m, within the far region's 3.5 m map.
+  const std::string scenario =
+      write("far.yaml",
+            walk("far", 0.3,
+                 "  - {kind: box, name: crate, position: [0, 3.6], size: [0.6, 0.4, 0.4]}\n"));
+  const std::string regions =
+      "feedback:\n  region: {left: [0, 0, 0.333, 1], centre: [0.333, 0, 0.667, 1], right: [0.667, "
+      "0, 1, 1]}\n";
+  const std::string far_on = write("on.yaml", "ground: {map_top_fraction: 0}\n" + regions);
+  const std::string far_to_3m =
+      write("on3.yaml", "ground: {map_top_fraction: 0, map_max_distance_m: 3.0}\n" + regions);
+  const std::string far_off = write("off.yaml", regions);
+  auto centre_truth = [&](const std::string& config, const std::string& out) {
+    const auto r = glasses::test::run_glasses(fmt::format(
+        "sim evaluate --scenario {} --config {} --json {}", scenario, config, path(out)));
+    EXPECT_EQ(r.status, 0) << r.output;
+    const nlohmann::json c = read_json(out)["all"]["regions"]["centre"];
+    return c["tp"].get<long>() + c["fn"].get<long>();
+  };
+  EXPECT_GT(centre_truth(far_on, "on.json"), 0) << "what stands within the map's reach";
+  EXPECT_EQ(centre_truth(far_to_3m, "on3.json"), 0) << "the range follows map_max_distance_m";
+  EXPECT_EQ(centre_truth(far_off, "off.json"), 0) << "the far region off: the scenario's 3 m";
+}
+
 }  // namespace
