@@ -15,6 +15,7 @@
 #include "glasses/ground/synthetic.hpp"
 #include "glasses/ground/vdisparity.hpp"
 #include "glasses/stereo/error.hpp"
+#include "reference_rules.hpp"
 
 namespace glasses::ground {
 namespace {
@@ -24,29 +25,7 @@ constexpr auto kDrop = static_cast<std::uint8_t>(Label::kDropOff);
 constexpr auto kUnk = static_cast<std::uint8_t>(Label::kUnknown);
 constexpr auto kGnd = static_cast<std::uint8_t>(Label::kGround);
 
-/// The definition, pixel by pixel: share of the valid samples (at least kMinSupportSamples) that
-/// lie within the tolerance (widened by the row slope per row of offset), times 255, rounded; 0 for
-/// invalid or outside pixels.
-std::uint8_t reference(const cv::Mat& d, int u, int v, const SupportWindow& w) {
-  const std::uint16_t x = d.at<std::uint16_t>(v, u);
-  if (x == 0 || x == kOutsideWord) return 0;
-  const int n = w.radius_px / w.step_px;
-  int support = 0, valid = 0;
-  for (int j = -n; j <= n; ++j) {
-    const int tol = w.tolerance_words +
-                    static_cast<int>(std::lround(std::abs(j * w.step_px) * w.row_slope_words));
-    for (int i = -n; i <= n; ++i) {
-      const int uu = u + i * w.step_px, vv = v + j * w.step_px;
-      if (uu < 0 || vv < 0 || uu >= d.cols || vv >= d.rows) continue;
-      const std::uint16_t y = d.at<std::uint16_t>(vv, uu);
-      if (y == kOutsideWord || y == 0) continue;
-      ++valid;
-      if (std::abs(int(x) - int(y)) <= tol) ++support;
-    }
-  }
-  return static_cast<std::uint8_t>(
-      255.0f * float(support) / float(std::max(valid, kMinSupportSamples)) + 0.5f);
-}
+using test_reference::reference_confidence;
 
 TEST(DisparityConfidence, MatchesTheDefinitionPixelByPixel) {
   cv::Mat d(37, 53, CV_16UC1);
@@ -67,7 +46,7 @@ TEST(DisparityConfidence, MatchesTheDefinitionPixelByPixel) {
     int mismatches = 0;
     for (int v = 0; v < d.rows; ++v) {
       for (int u = 0; u < d.cols; ++u) {
-        const std::uint8_t want = v < row_begin ? 0 : reference(d, u, v, w);
+        const std::uint8_t want = v < row_begin ? 0 : reference_confidence(d, u, v, w);
         mismatches += c.at<std::uint8_t>(v, u) != want;
       }
     }
@@ -99,7 +78,8 @@ TEST(DisparityConfidence, PairwiseCountsMatchTheDefinitionOnLargeFrames) {
         int mismatches = 0;
         for (int v = 0; v < d.rows; ++v) {
           for (int u = 0; u < d.cols; ++u) {
-            mismatches += c.at<std::uint8_t>(v, u) != (v < row_begin ? 0 : reference(d, u, v, w));
+            mismatches +=
+                c.at<std::uint8_t>(v, u) != (v < row_begin ? 0 : reference_confidence(d, u, v, w));
           }
         }
         EXPECT_EQ(mismatches, 0) << size << " from row " << row_begin;
@@ -116,7 +96,7 @@ TEST(DisparityConfidence, PairwiseCountsMatchTheDefinitionOnLargeFrames) {
   int mismatches = 0;
   for (int v = 4; v < high.rows; ++v) {
     for (int u = 0; u < high.cols; ++u)
-      mismatches += c.at<std::uint8_t>(v, u) != reference(high, u, v, w);
+      mismatches += c.at<std::uint8_t>(v, u) != reference_confidence(high, u, v, w);
   }
   EXPECT_EQ(mismatches, 0);
 }

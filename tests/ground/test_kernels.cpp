@@ -22,6 +22,7 @@
 #include "glasses/ground/synthetic.hpp"
 #include "glasses/ground/vdisparity.hpp"
 #include "ground_kernels.hpp"
+#include "reference_rules.hpp"
 
 namespace glasses::ground {
 namespace {
@@ -45,27 +46,8 @@ void on_every_target(Check&& check) {
   }
 }
 
-/// The confidence's definition, pixel by pixel (as test_confidence.cpp's reference).
-std::uint8_t confidence_of(const cv::Mat& d, int u, int v, const SupportWindow& w) {
-  const std::uint16_t x = d.at<std::uint16_t>(v, u);
-  if (x == 0 || x == kOutsideWord) return 0;
-  const int n = w.radius_px / w.step_px;
-  int support = 0, valid = 0;
-  for (int j = -n; j <= n; ++j) {
-    const int tol = w.tolerance_words +
-                    static_cast<int>(std::lround(std::abs(j * w.step_px) * w.row_slope_words));
-    for (int i = -n; i <= n; ++i) {
-      const int uu = u + i * w.step_px, vv = v + j * w.step_px;
-      if (uu < 0 || vv < 0 || uu >= d.cols || vv >= d.rows) continue;
-      const std::uint16_t y = d.at<std::uint16_t>(vv, uu);
-      if (y == kOutsideWord || y == 0) continue;
-      ++valid;
-      if (std::abs(int(x) - int(y)) <= tol) ++support;
-    }
-  }
-  return static_cast<std::uint8_t>(
-      255.0f * float(support) / float(std::max(valid, kMinSupportSamples)) + 0.5f);
-}
+using test_reference::reference_confidence;
+using test_reference::reference_rotation;
 
 /// Words like the engines': a sloped surface with noise, holes, a rotation's outside corner.
 cv::Mat engine_like_words(cv::Size size, cv::RNG& rng) {
@@ -106,8 +88,8 @@ TEST(GroundKernels, ConfidenceIsTheDefinitionOnEveryTarget) {
           int mismatches = 0;
           for (int v = 0; v < d.rows; ++v) {
             for (int u = 0; u < d.cols; ++u) {
-              mismatches +=
-                  c.at<std::uint8_t>(v, u) != (v < row_begin ? 0 : confidence_of(d, u, v, w));
+              mismatches += c.at<std::uint8_t>(v, u) !=
+                            (v < row_begin ? 0 : reference_confidence(d, u, v, w));
             }
           }
           EXPECT_EQ(mismatches, 0) << d.size() << " window " << w.radius_px << "/" << w.step_px
@@ -181,21 +163,6 @@ TEST(GroundKernels, DepthRowIsTheTableOnEveryTarget) {
 }
 
 TEST(GroundKernels, RotationIsThePixelByPixelMappingOnEveryTarget) {
-  const auto reference = [](const cv::Mat& src, cv::Mat& dst, double angle, double cx, double cy) {
-    const double c = std::cos(angle), s = std::sin(angle);
-    const auto fix = [](double x) { return static_cast<std::int32_t>(std::lround(x * 65536.0)); };
-    const std::int32_t dx = fix(c), dy = fix(s);
-    for (int v = 0; v < src.rows; ++v) {
-      std::int32_t x = fix(cx + c * (0 - cx) - s * (v - cy) + 0.5);
-      std::int32_t y = fix(cy + s * (0 - cx) + c * (v - cy) + 0.5);
-      for (int u = 0; u < src.cols; ++u, x += dx, y += dy) {
-        const int sx = x >> 16, sy = y >> 16;
-        dst.at<std::uint16_t>(v, u) = sx >= 0 && sy >= 0 && sx < src.cols && sy < src.rows
-                                          ? src.at<std::uint16_t>(sy, sx)
-                                          : kOutsideWord;
-      }
-    }
-  };
   cv::RNG rng(6);
   // A frame inside a larger buffer (stride > width) too, whose last word is read at some angles.
   cv::Mat big(500, 800, CV_16UC1);
@@ -208,7 +175,7 @@ TEST(GroundKernels, RotationIsThePixelByPixelMappingOnEveryTarget) {
       for (const double deg : {0.0, 1.7, -4.0, 10.0, -19.5, 45.0, 90.0, -135.0, 180.0}) {
         const double cx = src.cols / 2.0 - 0.5 + rng.uniform(-9.0, 9.0);
         const double cy = src.rows / 2.0 - 0.5 + rng.uniform(-9.0, 9.0);
-        reference(src, want, deg * std::numbers::pi / 180, cx, cy);
+        reference_rotation(src, want, deg * std::numbers::pi / 180, cx, cy);
         rotate_disparity(src, got, deg * std::numbers::pi / 180, cx, cy, 0);
         EXPECT_EQ(cv::countNonZero(got != want), 0) << src.size() << " " << deg << " deg";
       }

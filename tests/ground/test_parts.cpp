@@ -8,6 +8,7 @@
 #include "glasses/ground/detector.hpp"
 #include "glasses/ground/synthetic.hpp"
 #include "glasses/stereo/error.hpp"
+#include "reference_rules.hpp"
 
 namespace glasses::ground {
 namespace {
@@ -194,23 +195,7 @@ TEST(Rotate, IdentityQuarterTurnAndOutside) {
 }
 
 TEST(Rotate, TiledCopyIsThePixelByPixelMappingAndRowBeginIsKept) {
-  // The definition, pixel by pixel: 16.16 fixed point stepped along the row, kOutsideWord where
-  // the source falls outside (the rotation before the tiled copy, kept here as the reference).
-  const auto reference = [](const cv::Mat& src, cv::Mat& dst, double angle, double cx, double cy) {
-    const double c = std::cos(angle), s = std::sin(angle);
-    const auto fix = [](double x) { return static_cast<std::int32_t>(std::lround(x * 65536.0)); };
-    const std::int32_t dx = fix(c), dy = fix(s);
-    for (int v = 0; v < src.rows; ++v) {
-      std::int32_t x = fix(cx + c * (0 - cx) - s * (v - cy) + 0.5);
-      std::int32_t y = fix(cy + s * (0 - cx) + c * (v - cy) + 0.5);
-      for (int u = 0; u < src.cols; ++u, x += dx, y += dy) {
-        const int sx = x >> 16, sy = y >> 16;
-        dst.at<std::uint16_t>(v, u) = sx >= 0 && sy >= 0 && sx < src.cols && sy < src.rows
-                                          ? src.at<std::uint16_t>(sy, sx)
-                                          : kOutsideWord;
-      }
-    }
-  };
+  // The definition pixel by pixel (reference_rules.hpp: the rotation before the tiled copy).
   cv::RNG rng(11);
   for (const cv::Size size : {cv::Size(320, 240), cv::Size(752, 480), cv::Size(67, 131)}) {
     cv::Mat src(size, CV_16UC1), want(size, CV_16UC1), got(size, CV_16UC1);
@@ -218,7 +203,7 @@ TEST(Rotate, TiledCopyIsThePixelByPixelMappingAndRowBeginIsKept) {
     for (const double deg : {0.0, 1.7, -4.0, 10.0, -19.5, 45.0, 90.0, -135.0, 180.0}) {
       const double cx = size.width / 2.0 - 0.5 + rng.uniform(-9.0, 9.0);
       const double cy = size.height / 2.0 - 0.5 + rng.uniform(-9.0, 9.0);
-      reference(src, want, deg * std::numbers::pi / 180, cx, cy);
+      test_reference::reference_rotation(src, want, deg * std::numbers::pi / 180, cx, cy);
       got.setTo(cv::Scalar(7));
       const int row_begin = size.height / 3;
       rotate_disparity(src, got, deg * std::numbers::pi / 180, cx, cy, row_begin);
