@@ -7,15 +7,8 @@
 // (the depth's rare division stays in the scalar tail), and the armhf NEON code holds no VFPv4
 // instruction.
 
-#ifndef HWY_COMPILE_ALL_ATTAINABLE
-#define HWY_COMPILE_ALL_ATTAINABLE
-#endif
-#ifndef HWY_WANT_AVX3_DL
-#define HWY_WANT_AVX3_DL
-#endif
-#ifndef HWY_DISABLED_TARGETS
-#define HWY_DISABLED_TARGETS (HWY_SVE | HWY_SVE2 | HWY_SVE_256 | HWY_SVE2_128 | HWY_RVV)
-#endif
+// The targets compiled (every attainable one, AVX3_DL, no scalable vectors): simd_targets.hpp.
+#include "glasses/stereo/simd_targets.hpp"
 
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "ground_kernels.cpp"

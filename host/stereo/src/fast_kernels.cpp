@@ -10,18 +10,8 @@
 // pixel x the right codes of d = 0 .. D-1 lie at ascending addresses W-1-x+d. Costs and path values
 // are vectorised over d (u8 costs, u16 path values: 9 bits, sums: 11 bits).
 
-// Compile every attainable target (this includes the scalar one, which tests use as the portable
-// reference), plus AVX3_DL for its native byte popcount. Scalable vectors (SVE, RVV) are left out:
-// the kernels keep vectors in lambdas' captures and use compile-time lane counts.
-#ifndef HWY_COMPILE_ALL_ATTAINABLE
-#define HWY_COMPILE_ALL_ATTAINABLE
-#endif
-#ifndef HWY_WANT_AVX3_DL
-#define HWY_WANT_AVX3_DL
-#endif
-#ifndef HWY_DISABLED_TARGETS
-#define HWY_DISABLED_TARGETS (HWY_SVE | HWY_SVE2 | HWY_SVE_256 | HWY_SVE2_128 | HWY_RVV)
-#endif
+// The targets compiled (every attainable one, AVX3_DL, no scalable vectors): simd_targets.hpp.
+#include "glasses/stereo/simd_targets.hpp"
 
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "fast_kernels.cpp"
